@@ -1,0 +1,80 @@
+"""The ``flighttow simulate`` outputs that must not change when the orchestration moves (issue 9).
+
+``CASES`` are short flights covering each aircraft's default orbit, ``--no-cable``, ``--start
+straight``, ``--kick``, wind and turbulence. ``run_case`` runs one in-process through
+``flighttow.cli.main`` and returns its JSON (wall-clock keys removed, the output folder replaced
+by ``<OUT>``) and its table (wall-clock lines removed).
+
+The reference files in ``tests/data/cli_golden/`` were written by ``python tests/cli_golden.py``
+on commit 24b464d, before the move of ``simulate``'s orchestration into
+``flighttow.flight.mission``: they are the old code's output, so the test that compares against
+them checks the new code against an independent implementation (the old one), not against itself.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import json
+import sys
+from pathlib import Path
+
+DATA = Path(__file__).parent / "data" / "cli_golden"
+
+CASES = {
+    "light": ["--aircraft", "light", "--duration", "40"],
+    "orion": ["--aircraft", "orion", "--duration", "40"],
+    "fighter": ["--aircraft", "fighter", "--duration", "40"],
+    "light_nocable": ["--aircraft", "light", "--duration", "40", "--no-cable"],
+    "light_straight": ["--aircraft", "light", "--duration", "40", "--start", "straight", "--transition-after", "10"],
+    "light_kick": ["--aircraft", "light", "--duration", "60", "--kick", "10"],
+    "light_wind": ["--aircraft", "light", "--duration", "40", "--wind-speed", "5", "--wind-from-deg", "270"],
+    "orion_turbulence": ["--aircraft", "orion", "--duration", "40", "--turbulence", "--wind-speed", "3",
+                         "--wind-shear-exponent", "0.14"],
+}
+
+WALL_KEYS = ("wall_s", "loop_wall_s", "realtime_factor")
+WALL_ROWS = ("wall, s", "real-time factor")
+
+
+def _scrub(obj, out: str):
+    if isinstance(obj, dict):
+        return {k: _scrub(v, out) for k, v in obj.items() if k not in WALL_KEYS}
+    if isinstance(obj, list):
+        return [_scrub(v, out) for v in obj]
+    if isinstance(obj, str):
+        return obj.replace(out, "<OUT>")
+    return obj
+
+
+def _main(argv):
+    from flighttow.cli import main
+
+    buf = io.StringIO()
+    with contextlib.redirect_stdout(buf):
+        code = main(argv)
+    assert code == 0, f"flighttow {' '.join(argv)} exited {code}"
+    return buf.getvalue()
+
+
+def run_case(name: str, out_dir: Path) -> tuple[dict, str]:
+    """(JSON without wall times, table without wall-time rows) of one case, flown into ``out_dir``."""
+    out = str(out_dir / name)
+    args = ["simulate", *CASES[name], "--out", out]
+    js = _scrub(json.loads(_main(args + ["--json"])), out)
+    text = _main(args).replace(out, "<OUT>")
+    text = "\n".join(line for line in text.splitlines() if not line.strip().startswith(WALL_ROWS))
+    return js, text
+
+
+if __name__ == "__main__":  # write the reference files (only on the commit named in the docstring)
+    import tempfile
+
+    names = sys.argv[1:] or list(CASES)
+    DATA.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory() as tmp:
+        for name in names:
+            js, text = run_case(name, Path(tmp))
+            (DATA / f"{name}.json").write_text(json.dumps(js, indent=1, sort_keys=True) + "\n")
+            (DATA / f"{name}.txt").write_text(text + "\n")
+            print(name, "written")
