@@ -57,12 +57,19 @@ def _main(argv):
     return buf.getvalue()
 
 
-def run_case(name: str, out_dir: Path) -> tuple[dict, str]:
-    """(JSON without wall times, table without wall-time rows) of one case, flown into ``out_dir``."""
+def run_case(name: str, out_dir: Path, *, table_run: bool = False) -> tuple[dict, str]:
+    """(JSON without wall times, table without wall-time rows) of one case, flown into ``out_dir``.
+
+    The table is the command's table of the JSON result (what the CLI prints without ``--json``,
+    from the same result); ``table_run`` flies the case a second time without ``--json`` instead.
+    """
+    from flighttow.commands.simulate import table
+
     out = str(out_dir / name)
     args = ["simulate", *CASES[name], "--out", out]
-    js = _scrub(json.loads(_main(args + ["--json"])), out)
-    text = _main(args).replace(out, "<OUT>")
+    raw = json.loads(_main(args + ["--json"]))
+    js = _scrub(raw, out)
+    text = (_main(args) if table_run else table(raw) + "\n").replace(out, "<OUT>")
     text = "\n".join(line for line in text.splitlines() if not line.strip().startswith(WALL_ROWS))
     return js, text
 
@@ -74,7 +81,7 @@ if __name__ == "__main__":  # write the reference files (only on the commit name
     DATA.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory() as tmp:
         for name in names:
-            js, text = run_case(name, Path(tmp))
+            js, text = run_case(name, Path(tmp), table_run=True)
             (DATA / f"{name}.json").write_text(json.dumps(js, indent=1, sort_keys=True) + "\n")
             (DATA / f"{name}.txt").write_text(text + "\n")
             print(name, "written")

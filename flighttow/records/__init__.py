@@ -17,6 +17,7 @@ rerun and pymavlink are imported only when a record of that kind is asked for.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 
 def add_record_options(parser, *, tlog: bool = True, mavlink: bool = True):
@@ -56,6 +57,34 @@ def check_record_options(args) -> None:
     pace = getattr(args, "pace", 1.0)
     if pace is None or not math.isfinite(pace) or pace < 0:
         raise ValueError(f"pace = {pace!r} is out of range: valid range is [0, inf) (0: as fast as possible)")
+
+
+@dataclass(frozen=True)
+class RecordOptions:
+    """What a run writes besides its own record, as the record options give it (validated).
+
+    ``rrd``: rerun recording path; ``tlog``: MAVLink telemetry log path; ``mavlink``: a pymavlink
+    URL to stream to (e.g. ``udpout:127.0.0.1:14550``); ``pace``: streaming speed (1 real time,
+    0 as fast as possible); ``cable_rate``: cable shapes per second in the rrd, Hz;
+    ``telemetry_rate``: MAVLink position/attitude rate, Hz. The attribute names are the command
+    options' (``write_records`` reads either).
+    """
+
+    rrd: str | None = None
+    tlog: str | None = None
+    mavlink: str | None = None
+    pace: float = 1.0
+    cable_rate: float = 5.0
+    telemetry_rate: float = 10.0
+
+    def __post_init__(self):
+        check_record_options(self)
+
+    @classmethod
+    def from_args(cls, args) -> "RecordOptions":
+        """The record options of a parsed command line (absent ones take their defaults)."""
+        return cls(**{k: getattr(args, k) for k in ("rrd", "tlog", "mavlink", "pace", "cable_rate", "telemetry_rate")
+                      if hasattr(args, k)})
 
 
 class LiveTelemetry:

@@ -1,0 +1,455 @@
+"""The validated closed-loop flight as one call: describe it with ``Mission``, fly it with ``fly_mission``.
+
+``Mission`` is a frozen description of a flight (aircraft, orbit or the default orbit with a
+limit margin, cable and drogue, start, wind, kick, outputs); its fields are SI and its range
+checks raise ``ValueError`` naming the option and its valid range, the same messages
+``flighttow simulate`` prints. ``fly_mission`` runs the chain the paper's models predict and
+JSBSim tests:
+
+1. the commanded orbit: given, or ``orbit_plan.default_orbit`` (the baseline optimum of paper
+   Eqs. 47-48 with the margin on every limit); refused by ``orbit_plan.validate_orbit`` when the
+   aircraft model cannot fly it;
+2. the start: the rotating-frame cable equilibrium for the tow point's orbit (Eqs. 33-36,
+   ``orbit_plan.cable_start``) with the aircraft trimmed in the turn with its pull, or
+   (``start="straight"``) the straight-tow steady state on a lead-in line;
+3. the co-simulated flight (``cosim.fly``: JSBSim <-> cable every control step);
+4. the validation (``steady``): the flown means over the last whole orbits against the
+   equilibrium and the turn trim (Eqs. 40-46) at the flown orbit; in wind the excursions;
+   the kick's fitted decay against the least-damped eigenvalue; the straight start's peaks.
+
+It returns a ``MissionResult``: the ``FlightRecord``, the predictions (``equilibrium``,
+``trim``), the table's rows (``steady``), the summaries and the files written.
+``MissionResult.as_dict()`` is the JSON that ``flighttow simulate --json`` prints.
+
+Frames: ENU local inertial frame, origin on the ground below the orbit centre (x east, y north,
+z up); rotating frame of the equilibrium: x from the centre to the aircraft, y along its velocity.
+
+Tests: tests/test_mission.py (the CLI's output unchanged against the pre-refactor code's for
+eight flights; validation messages; the README's Python example), tests/test_cosim.py,
+tests/test_flight_nocable.py.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+
+from ..records import RecordOptions
+from ..specs import AircraftSpec, CableSpec, DrogueSpec, aircraft, check_range, material
+
+START_MODES = ("orbit", "straight")
+
+
+@dataclass(frozen=True)
+class Mission:
+    """One closed-loop flight of the orbit with the cable, validated on construction (SI units).
+
+    Orbit: ``radius_m``/``omega_rad_s``/``altitude_m`` (None: the default orbit, the optimum
+    with ``limit_margin`` on every limit; ``altitude_m`` None: the cable equilibrium's tow-point
+    altitude for ``drogue_altitude_m``). Cable: ``length_m``, ``diameter_mm`` (None: the
+    optimum's, or 1 mm for a given orbit), ``masses``, ``material`` (Table 1 name); drogue:
+    ``drogue_mass_kg``, ``drogue_cda_m2``, ``drogue_altitude_m``. ``cable=False`` flies the
+    orbit alone. ``start``: "orbit" (trimmed on the orbit, cable in equilibrium) or "straight"
+    (straight tow, orbit commanded at ``transition_after_s``). Wind: any of ``wind_speed_m_s``,
+    ``wind_from_deg`` (meteorological, clockwise from north), ``wind_shear_exponent``,
+    ``wind_ref_altitude_m`` set, or ``turbulence``, switches the wind summaries on (even at
+    0 m/s). ``kick_m``: drogue displacement at ``kick_time_s`` (default two orbits, at most
+    30 % of the run). ``out_dir``: where flight.npz and the plots go (default
+    ``simulate-<aircraft>``); ``records``: rrd/tlog/MAVLink outputs; ``plots``: write figures.
+    """
+
+    aircraft: str
+    duration_s: float = 600.0
+    dt_s: float = 1.0 / 120.0
+    cable: bool = True
+    ground: bool = False
+    node_rate_hz: float = 1.0
+    kick_m: float = 0.0
+    kick_time_s: float | None = None
+    limit_margin: float = 0.05
+    radius_m: float | None = None
+    omega_rad_s: float | None = None
+    altitude_m: float | None = None
+    start: str = "orbit"
+    transition_after_s: float = 30.0
+    wind_speed_m_s: float | None = None
+    wind_from_deg: float | None = None
+    wind_shear_exponent: float | None = None
+    wind_ref_altitude_m: float | None = None
+    turbulence: bool = False
+    turbulence_severity: str = "light"
+    turbulence_seed: int = 1
+    length_m: float = 3000.0
+    diameter_mm: float | None = None
+    masses: int = 200
+    material: str = "spectra"
+    drogue_mass_kg: float = 10.0
+    drogue_cda_m2: float = 2.0
+    drogue_altitude_m: float = 0.0
+    out_dir: str | None = None
+    records: RecordOptions = field(default_factory=RecordOptions)
+    plots: bool = True
+
+    def __post_init__(self):
+        from .cosim import TURBULENCE
+
+        aircraft(self.aircraft)
+        chk = {
+            "limit_margin": check_range("limit-margin", self.limit_margin, 0.0, 0.5),
+            "duration_s": check_range("duration", self.duration_s, 1.0, 36000.0, unit="s"),
+            "dt_s": check_range("dt", self.dt_s, 1e-3, 0.05, unit="s"),
+            "drogue_altitude_m": check_range("drogue-altitude", self.drogue_altitude_m, -500.0, 20000.0, unit="m"),
+            "length_m": check_range("length", self.length_m, 0, 1e6, lo_open=True, unit="m"),
+        }
+        if self.diameter_mm is not None:
+            chk["diameter_mm"] = check_range("diameter-mm", self.diameter_mm, 0, 100, lo_open=True, unit="mm")
+        for k, v in chk.items():
+            object.__setattr__(self, k, v)
+        self.cable_template  # masses and material
+        self.drogue_spec
+        for key, name, lo, hi, lo_open, unit in (
+            ("wind_speed_m_s", "wind-speed", 0.0, 60.0, False, "m/s"),
+            ("wind_from_deg", "wind-from-deg", 0.0, 360.0, False, "deg"),
+            ("wind_shear_exponent", "wind-shear-exponent", 0.0, 1.0, False, ""),
+            ("wind_ref_altitude_m", "wind-ref-altitude", 0.0, 20000.0, True, "m"),
+        ):
+            if getattr(self, key) is not None:
+                object.__setattr__(self, key, check_range(name, getattr(self, key), lo, hi, lo_open=lo_open, unit=unit))
+        if self.turbulence_severity not in TURBULENCE:
+            raise ValueError(f"turbulence-severity = {self.turbulence_severity!r} is unknown: choose one of {', '.join(TURBULENCE)}")
+        if self.kick_m:
+            object.__setattr__(self, "kick_m", check_range("kick", self.kick_m, 0.0, 1000.0, unit="m"))
+            if not self.cable:
+                raise ValueError("kick: --kick needs the cable (drop --no-cable)")
+        if self.start not in START_MODES:
+            raise ValueError(f"start = {self.start!r} is unknown: choose one of {', '.join(START_MODES)}")
+        if self.start == "straight":
+            if self.windy:
+                raise ValueError("start: --start straight is calm-air only (drop the --wind-*/--turbulence options)")
+            if self.kick_m:
+                raise ValueError("start: --kick is not combined with --start straight")
+            check_range("transition-after", self.transition_after_s, 0.0, self.duration_s, unit="s")
+        if self.cable and self.kick_m and self.kick_time_s is not None:
+            object.__setattr__(self, "kick_time_s", check_range("kick-time", self.kick_time_s, 0.0, self.duration_s, unit="s"))
+        if not isinstance(self.records, RecordOptions):
+            raise ValueError(f"records = {self.records!r} must be a flighttow.records.RecordOptions")
+
+    @property
+    def aircraft_spec(self) -> AircraftSpec:
+        """The aircraft preset."""
+        return aircraft(self.aircraft)
+
+    @property
+    def cable_template(self) -> CableSpec:
+        """The cable with the given diameter (1 mm when the orbit design is to choose it)."""
+        return CableSpec(length_m=self.length_m, diameter_m=1e-3 if self.diameter_mm is None else self.diameter_mm * 1e-3,
+                         n_masses=self.masses, material=material(self.material))
+
+    @property
+    def drogue_spec(self) -> DrogueSpec:
+        """The drogue."""
+        return DrogueSpec(mass_kg=check_range("drogue-mass", self.drogue_mass_kg, 0, 1e5, unit="kg"),
+                          cda_m2=check_range("drogue-cda", self.drogue_cda_m2, 0, 1e3, unit="m^2"))
+
+    @property
+    def windy(self) -> bool:
+        """Any wind option set (even 0 m/s) or turbulence: the flight is summarised as in wind."""
+        return self.turbulence or any(v is not None for v in (
+            self.wind_speed_m_s, self.wind_from_deg, self.wind_shear_exponent, self.wind_ref_altitude_m))
+
+    @property
+    def wind_enu_m_s(self):
+        """The steady wind at the reference altitude, ENU m/s (None in calm air)."""
+        if not self.windy:
+            return None
+        from .cosim import wind_from
+
+        return wind_from(self.wind_speed_m_s or 0.0, self.wind_from_deg or 0.0)
+
+    @property
+    def output_dir(self) -> Path:
+        """Folder of flight.npz and the plots."""
+        return Path(self.out_dir) if self.out_dir else Path(f"simulate-{self.aircraft_spec.name}")
+
+
+@dataclass
+class MissionResult:
+    """What ``fly_mission`` returns (SI units, ENU frame; see the module docstring).
+
+    ``record``: the FlightRecord; ``commanded``: the orbit flown and its source; ``steady``:
+    {quantity: {"flown", "predicted"}} (the validation table's rows); ``steady_from_s``: start
+    of the averaging window; ``deviations``: the largest tracking deviations; ``equilibrium``
+    and ``trim``: the cable equilibrium and the turn trim predicted at the flown orbit (None in
+    wind, ``equilibrium`` None without the cable); ``start_equilibrium``: the state started
+    from; ``drogue``, ``wind``, ``kick``, ``start``: the summaries (None when not applicable);
+    ``files``, ``records``: what was written; ``wall_s``: wall time of the whole call.
+    """
+
+    mission: Mission
+    record: object
+    commanded: dict
+    steady: dict
+    steady_from_s: float
+    deviations: dict
+    equilibrium: object = None
+    trim: object = None
+    start_equilibrium: object = None
+    drogue: dict | None = None
+    wind: dict | None = None
+    kick: dict | None = None
+    start: dict | None = None
+    files: dict = field(default_factory=dict)
+    records: dict = field(default_factory=dict)
+    wall_s: float = 0.0
+
+    def flown(self, quantity: str):
+        """The flown steady value of a table row, e.g. ``flown("tow_tension_n")``."""
+        return self.steady[quantity]["flown"]
+
+    def predicted(self, quantity: str):
+        """The predicted steady value of a table row (None where nothing is predicted)."""
+        return self.steady[quantity]["predicted"]
+
+    def as_dict(self) -> dict:
+        """The JSON object of ``flighttow simulate --json``."""
+        out = {}
+        for key in ("drogue", "wind", "start", "kick"):
+            if getattr(self, key) is not None:
+                out[key] = getattr(self, key)
+        duration = self.mission.duration_s
+        out.update({
+            "aircraft": self.mission.aircraft_spec.name,
+            "cable": self.mission.cable,
+            "duration_s": duration,
+            "dt_s": self.mission.dt_s,
+            "wall_s": self.wall_s,
+            "loop_wall_s": self.record.meta.get("wall_s"),
+            "realtime_factor": duration / self.wall_s,
+            "commanded": self.commanded,
+            "steady_from_s": self.steady_from_s,
+            "steady": self.steady,
+            "deviations": self.deviations,
+            "files": self.files,
+            "records": self.records,
+        })
+        return out
+
+
+def _orbit(m: Mission, template: CableSpec, drogue: DrogueSpec) -> dict:
+    """The commanded orbit: given, or the default orbit with the given values replacing its own."""
+    from .orbit_plan import default_orbit
+
+    if m.radius_m is not None and m.omega_rad_s is not None:
+        return {"radius_m": m.radius_m, "omega_rad_s": m.omega_rad_s, "altitude_m": m.altitude_m,
+                "diameter_mm": m.diameter_mm if m.diameter_mm is not None else 1.0,
+                "drogue_altitude_m": m.drogue_altitude_m, "source": "command line"}
+    orb = default_orbit(m.aircraft_spec.name, m.limit_margin, template, drogue)
+    for key, val in (("radius_m", m.radius_m), ("omega_rad_s", m.omega_rad_s), ("altitude_m", m.altitude_m)):
+        if val is not None:
+            orb[key] = val
+            orb["source"] += f"; {key} from the command line"
+    if m.diameter_mm is not None or orb["diameter_mm"] is None:
+        orb["diameter_mm"] = m.diameter_mm if m.diameter_mm is not None else 1.0
+    orb["drogue_altitude_m"] = m.drogue_altitude_m
+    return orb
+
+
+def _straight_tow(cable: CableSpec, drogue: DrogueSpec, cmd):
+    """The straight-tow steady state at the orbit's airspeed; refused beyond the breaking load."""
+    from ..straight_tow import solve_straight_tow
+
+    steq = solve_straight_tow(cable, drogue, cmd.airspeed_m_s, cmd.altitude_m)
+    if steq.max_tension_n > cable.breaking_tension_n:
+        raise ValueError(
+            f"start: the straight-tow steady state at {cmd.airspeed_m_s:.1f} m/s pulls {steq.max_tension_n:.0f} N, "
+            f"beyond the cable's breaking strength {cable.breaking_tension_n:.0f} N: this cable cannot be towed "
+            "straight at the orbit's airspeed (use --start orbit, a shorter --length or a thicker cable)")
+    return steq
+
+
+def _tow_load(m: Mission, setup, eq, steq):
+    """The cable as the flight's tow load (or none), with its kick and wind."""
+    from .cable_load import CableTow, StraightCableTow
+    from .cosim import NoTow, lead_in_command
+
+    cmd = setup.orbit
+    if not m.cable:
+        return NoTow(), None
+    if m.start == "straight":
+        lead, theta0, heading = lead_in_command(cmd, setup.transition_after_s, setup.lead_in_radius_m)
+        p_start = (lead.centre_enu_m[0] + lead.radius_m * math.cos(theta0),
+                   lead.centre_enu_m[1] + lead.radius_m * math.sin(theta0), cmd.altitude_m)
+        return StraightCableTow(steq, heading, cmd.centre_enu_m, cmd.direction, ground=m.ground,
+                                node_rate_hz=m.node_rate_hz, towpoint_enu_m=p_start), None
+    kick_time = None
+    if m.kick_m:
+        kick_time = m.kick_time_s if m.kick_time_s is not None else min(2.0 * 2.0 * math.pi / cmd.omega_rad_s,
+                                                                         0.3 * m.duration_s)
+    wind = {} if setup.wind_enu_m_s is None else {"wind_enu_m_s": setup.wind_enu_m_s,
+                                                   "wind_shear_exponent": setup.wind_shear_exponent,
+                                                   "wind_ref_altitude_m": setup.wind_ref_altitude_m}
+    return CableTow(eq, cmd.centre_enu_m, cmd.direction, ground=m.ground, node_rate_hz=m.node_rate_hz,
+                    kick_time_s=kick_time, kick_m=m.kick_m, **wind), kick_time
+
+
+def _prepare(m: Mission):
+    """Everything before the flight: orbit, start state, setup, load (every refusal happens here)."""
+    from .autopilot import OrbitCommand
+    from .cosim import FlightSetup
+    from .orbit_plan import cable_start, validate_orbit
+
+    ac = m.aircraft_spec
+    template, drogue = m.cable_template, m.drogue_spec
+    orb = _orbit(m, template, drogue)
+    radius = check_range("radius", orb["radius_m"], 10.0, 1e5, unit="m")
+    omega = check_range("omega", orb["omega_rad_s"], 0, 10, lo_open=True, unit="rad/s")
+    cable = CableSpec(template.length_m, orb["diameter_mm"] * 1e-3, template.n_masses, template.material)
+    eq = None
+    if m.cable:
+        eq, tp_offset = cable_start(ac, cable, drogue, radius, omega, m.drogue_altitude_m, m.altitude_m)
+        orb["altitude_m"] = eq.towpoint_altitude_m - tp_offset[2]
+        orb["drogue_altitude_m"] = eq.drogue_altitude_m
+    elif orb["altitude_m"] is None:
+        raise ValueError("altitude: give --altitude with --radius/--omega when flying without the cable")
+    validate_orbit(ac, radius, omega, orb["altitude_m"])
+    cmd = OrbitCommand((0.0, 0.0), radius, orb["altitude_m"], omega * radius, 1)
+    setup = FlightSetup(ac, cmd, duration_s=m.duration_s, dt_s=m.dt_s, wind_enu_m_s=m.wind_enu_m_s,
+                        wind_shear_exponent=m.wind_shear_exponent or 0.0,
+                        wind_ref_altitude_m=10.0 if m.wind_ref_altitude_m is None else float(m.wind_ref_altitude_m),
+                        turbulence=m.turbulence_severity if m.turbulence else None, turbulence_seed=m.turbulence_seed)
+    steq = None
+    if m.start == "straight":
+        setup.start = "straight"
+        setup.transition_after_s = float(m.transition_after_s)
+        if m.cable:
+            steq = _straight_tow(cable, drogue, cmd)
+    load, kick_time = _tow_load(m, setup, eq, steq)
+    return orb, cable, drogue, eq, steq, setup, load
+
+
+def _attach_nodes(record, load, with_cable: bool):
+    """Put the cable's recorded node history (up to the record's last sample) on the record."""
+    if with_cable:
+        record.t_nodes_s, record.nodes_enu_m = load.node_history()
+        keep = record.t_nodes_s <= (record.t_s[-1] if len(record.t_s) else 0.0) + 1e-9
+        record.t_nodes_s, record.nodes_enu_m = record.t_nodes_s[keep], record.nodes_enu_m[keep]
+    return record
+
+
+def _fly(m: Mission, setup, load, progress):
+    """Fly, streaming MAVLink live when asked; a failed flight's partial record is written first."""
+    from ..errors import SimulationError
+    from .cosim import fly
+
+    live = None
+    if m.records.mavlink:
+        from ..records import LiveTelemetry
+
+        live = LiveTelemetry(m.records.mavlink, pace=m.records.pace, rate_hz=m.records.telemetry_rate,
+                             lat0_deg=setup.lat0_deg, lon0_deg=setup.lon0_deg, load=load)
+    try:
+        rec = fly(setup, load, progress=progress, monitor=live)
+    except SimulationError as exc:
+        if live is not None:
+            live.close()
+        if exc.partial is None:
+            raise
+        m.output_dir.mkdir(parents=True, exist_ok=True)
+        path = m.output_dir / "flight_partial.npz"
+        _attach_nodes(exc.partial, load, m.cable).save(path)
+        raise SimulationError(f"{exc}; the partial record was written to {path}", partial=exc.partial) from None
+    return _attach_nodes(rec, load, m.cable), live
+
+
+def _window_start(m: Mission, rec, setup) -> float:
+    """Start of the averaging window: after two orbits (at most half the run), the second half in
+    wind (the start is the calm state), the roll-in and descent after a straight start."""
+    from .steady import last_whole_orbits
+
+    omega, duration = setup.orbit.omega_rad_s, m.duration_s
+    t_from = min(2.0 * 2.0 * math.pi / omega, 0.5 * duration)
+    if m.windy:
+        t_from = 0.5 * duration
+    if m.start == "straight":
+        t_from = max(setup.transition_after_s + 0.5 * (duration - setup.transition_after_s), duration - 600.0)
+    return last_whole_orbits(rec.t_s, omega, t_from)
+
+
+def fly_mission(mission: Mission, *, progress=None) -> MissionResult:
+    """Fly ``mission`` and validate what it settled to; returns a ``MissionResult``.
+
+    Raises ValueError (naming the option) for an orbit or start the models refuse, before the
+    flight; ``flighttow.errors.SimulationError`` when the flight fails (the partial record is
+    written to ``out_dir/flight_partial.npz`` first). ``progress``: as ``cosim.fly`` (None: a
+    bar on a terminal's stderr).
+    """
+    from ..records import write_records
+    from .cosim import steady_values
+    from .steady import calm_predictions, orbit_rows, steady_table, straight_start_summary, wind_summary
+
+    m = mission
+    ac = m.aircraft_spec
+    orb, cable, drogue, eq, steq, setup, load = _prepare(m)
+    cmd = setup.orbit
+    t0 = time.perf_counter()
+    rec, live = _fly(m, setup, load, progress)
+    wall = time.perf_counter() - t0
+    out_dir = m.output_dir
+    out_dir.mkdir(parents=True, exist_ok=True)
+    rec_path = out_dir / "flight.npz"
+    rec.save(rec_path)
+    plots = []
+    if m.plots:
+        from ..plots import plot_flight
+
+        plots = plot_flight(rec, out_dir)
+    t_from = _window_start(m, rec, setup)
+    sv = steady_values(rec, t_from)
+    steady = orbit_rows(sv, cmd)
+    res = MissionResult(m, rec, {}, steady, t_from, {}, start_equilibrium=eq if steq is None else steq)
+    target = (m.drogue_altitude_m if m.altitude_m is None else eq.drogue_altitude_m) if m.cable else None
+    if m.windy:
+        rows, res.wind, res.drogue = wind_summary(rec, sv, t_from, cmd, setup, m.cable, target)
+        steady.update(rows)
+    elif m.cable:
+        rows, res.drogue, res.equilibrium, res.trim = calm_predictions(ac, rec, sv, t_from, cmd, cable, drogue, eq, target)
+        steady.update(rows)
+    else:
+        rows, res.trim = steady_table(ac, sv)
+        steady.update(rows)
+        steady["tow_tension_n"] = {"flown": sv["tow_tension_n"], "predicted": 0.0}
+        steady["drogue_radius_m"] = {"flown": None, "predicted": None}
+        steady["drogue_altitude_m"] = {"flown": None, "predicted": None}
+    if m.start == "straight":
+        res.start = straight_start_summary(rec, load if m.cable else None, steq, setup.transition_after_s,
+                                           steady if m.cable else None, cmd)
+    if m.kick_m:
+        from ..equilibrium import solve_equilibrium
+        from .kick import compare_kick
+
+        eqk = res.equilibrium if not m.windy else solve_equilibrium(
+            cable, drogue, res.drogue["towpoint_orbit_radius_m"], sv["omega_rad_s"], eq.drogue_altitude_m)
+        res.kick = compare_kick(rec, load, eqk, m.kick_m)
+    if live is not None:
+        streamed = live.close()
+        res.records = write_records(replace(m.records, mavlink=None), rec)
+        res.records["mavlink"] = streamed
+    else:
+        res.records = write_records(m.records, rec)
+    res.wall_s = wall
+    res.commanded = {
+        "radius_m": cmd.radius_m, "omega_rad_s": cmd.omega_rad_s, "altitude_m": cmd.altitude_m,
+        "airspeed_m_s": cmd.airspeed_m_s, "diameter_mm": orb["diameter_mm"],
+        "drogue_altitude_m": orb["drogue_altitude_m"], "limit_margin": m.limit_margin, "source": orb["source"],
+        "length_m": cable.length_m, "masses": cable.n_masses, "drogue_mass_kg": drogue.mass_kg,
+        "drogue_cda_m2": drogue.cda_m2,
+    }
+    res.deviations = {
+        "radius_rel": (sv["orbit_radius_m"] - cmd.radius_m) / cmd.radius_m,
+        "radius_min_m": sv["radius_min_m"], "radius_max_m": sv["radius_max_m"],
+        "altitude_max_m": sv["altitude_dev_m"], "airspeed_max_m_s": sv["airspeed_dev_m_s"],
+    }
+    res.files = {"record": str(rec_path), "plots": plots}
+    return res

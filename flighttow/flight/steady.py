@@ -1,0 +1,218 @@
+"""What a flight settled to, against what trim and equilibrium predict for it.
+
+Averaging window: the last whole orbits (period 2 pi / omega) after a start time
+(``last_whole_orbits``), so a mean over the window carries no part-orbit bias.
+
+Predictions at the *flown* orbit (not the commanded one, so that the comparison tests the
+models and not the autopilot's tracking):
+
+* the cable equilibrium (paper Eqs. 33-36) for the tow point's flown mean orbit radius and the
+  flown omega, with the drogue altitude the flight started from: tow tension |T^(n)|, drogue
+  radius and altitude (shifted by the tow point's flown minus predicted altitude);
+* the point-mass turn trim (Eqs. 40-46) at the CG's flown radius, omega and altitude with that
+  equilibrium's pull T^(n): wind-axis bank mu, alpha, thrust, power; the Euler roll of that
+  level coordinated turn (beta = 0) follows from sin theta = sin a cos mu,
+  cos phi = cos a cos mu / cos theta.
+
+In wind the orbit has no steady state (``wind_summary``): the flown means are reported without
+predictions, with the aircraft's tracking ranges and the drogue's mean offset, excursion radius
+(radius of the circle about its mean that contains its path) and drift (least-squares velocity
+over the window, zero once settled).
+
+Tests: tests/test_cosim.py and tests/test_flight_nocable.py (the flown state against these
+predictions), tests/test_mission.py (the summaries equal the command's pre-refactor output).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..specs import AircraftSpec
+
+
+def coordinated_roll_rad(bank_rad: float, alpha_rad: float) -> float:
+    """Euler roll of a level coordinated turn (beta = 0): sin theta = sin a cos mu, cos phi = cos a cos mu / cos theta."""
+    theta = math.asin(math.sin(alpha_rad) * math.cos(bank_rad))
+    return math.acos(min(1.0, math.cos(alpha_rad) * math.cos(bank_rad) / math.cos(theta)))
+
+
+def steady_table(ac: AircraftSpec, sv: dict, tension_rot_n=(0.0, 0.0, 0.0)):
+    """``({quantity: {flown, predicted}}, TurnTrim)``: flown means against the point-mass turn at the
+    flown orbit (with the cable's pull T^(n) from the equilibrium at the flown orbit, when there is
+    a cable). ``sv`` is ``cosim.steady_values``."""
+    from ..trim import trim_turn
+
+    tt = trim_turn(ac, sv["orbit_radius_m"], sv["omega_rad_s"], sv["altitude_m"], tuple(tension_rot_n))
+    rows = {
+        "bank_deg": {"flown": math.degrees(sv["bank_wind_rad"]), "predicted": tt.bank_deg},
+        "roll_deg": {"flown": math.degrees(sv["roll_rad"]),
+                     "predicted": math.degrees(coordinated_roll_rad(tt.bank_rad, tt.alpha_rad))},
+        "alpha_deg": {"flown": math.degrees(sv["alpha_rad"]), "predicted": tt.alpha_deg},
+        "beta_deg": {"flown": math.degrees(sv["beta_rad"]), "predicted": None},  # no sideslip in the point-mass model
+        "thrust_n": {"flown": sv["thrust_n"], "predicted": tt.thrust_n},
+        "power_w": {"flown": sv["power_w"], "predicted": tt.power_w},
+    }
+    return rows, tt
+
+
+def last_whole_orbits(t_s, omega_rad_s: float, t_from_s: float) -> float:
+    """Start time of the last whole orbits after ``t_from_s`` (the averaging window)."""
+    period = 2.0 * math.pi / omega_rad_s
+    span = float(t_s[-1]) - t_from_s
+    k = int(span // period)
+    return float(t_s[-1]) - k * period if k >= 1 else t_from_s
+
+
+def cable_steady(rec, sel, centre) -> dict:
+    """Flown drogue radius (about the commanded centre), altitude and their spread over ``sel``."""
+    d = rec.drogue_enu_m[sel]
+    rd = np.hypot(d[:, 0] - centre[0], d[:, 1] - centre[1])
+    mean_xy = d[:, :2].mean(axis=0) - np.asarray(centre[:2])
+    spread = np.hypot(d[:, 0] - d[:, 0].mean(), d[:, 1] - d[:, 1].mean())
+    return {
+        "drogue_radius_m": float(rd.mean()),
+        "drogue_altitude_m": float(d[:, 2].mean()),
+        "drogue_offset_m": float(np.hypot(*mean_xy)),
+        "drogue_excursion_radius_m": float(spread.max()),
+    }
+
+
+def orbit_rows(sv: dict, cmd) -> dict:
+    """The orbit rows of the table: flown radius, omega, altitude, airspeed against the commanded."""
+    return {
+        "orbit_radius_m": {"flown": sv["orbit_radius_m"], "predicted": cmd.radius_m},
+        "omega_rad_s": {"flown": sv["omega_rad_s"], "predicted": cmd.omega_rad_s},
+        "altitude_m": {"flown": sv["altitude_m"], "predicted": cmd.altitude_m},
+        "airspeed_m_s": {"flown": sv["airspeed_m_s"], "predicted": cmd.airspeed_m_s},
+    }
+
+
+def calm_predictions(ac: AircraftSpec, rec, sv: dict, t_from: float, cmd, cable, drogue, eq_start, target_altitude_m):
+    """Calm air with the cable: the rows predicted at the flown orbit, and the drogue summary.
+
+    Returns ``(rows, drogue, equilibrium at the flown orbit, TurnTrim at the flown orbit)``.
+    """
+    from ..equilibrium import solve_equilibrium
+
+    sel = rec.t_s >= t_from
+    tp = rec.towpoint_enu_m[sel]
+    r_tp = float(np.mean(np.hypot(tp[:, 0] - cmd.centre_enu_m[0], tp[:, 1] - cmd.centre_enu_m[1])))
+    eqf = solve_equilibrium(cable, drogue, r_tp, sv["omega_rad_s"], eq_start.drogue_altitude_m)
+    shift = float(np.mean(tp[:, 2])) - eqf.towpoint_altitude_m
+    rows, tt = steady_table(ac, sv, eqf.tension_rot_n)
+    cs = cable_steady(rec, sel, cmd.centre_enu_m)
+    rows["tow_tension_n"] = {"flown": sv["tow_tension_n"], "predicted": eqf.top_tension_n}
+    rows["drogue_radius_m"] = {"flown": cs["drogue_radius_m"], "predicted": eqf.drogue_radius_m}
+    rows["drogue_altitude_m"] = {"flown": cs["drogue_altitude_m"], "predicted": eqf.drogue_altitude_m + shift}
+    drogue_summary = {
+        "target_altitude_m": target_altitude_m,
+        "towpoint_orbit_radius_m": r_tp,
+        "offset_from_centre_m": cs["drogue_offset_m"],
+        "excursion_radius_m": cs["drogue_excursion_radius_m"],
+    }
+    return rows, drogue_summary, eqf, tt
+
+
+def wind_summary(rec, sv: dict, t_from: float, cmd, setup, with_cable: bool, target_altitude_m: float | None = None):
+    """In wind the orbit is not steady: flown means without predictions, and the excursions.
+
+    Returns ``(rows, wind, drogue)``: ``rows`` (bank, roll, alpha, beta, thrust, power, tow
+    tension, drogue radius and altitude: flown means over the last whole orbits, ``predicted``
+    None: no steady state to predict), ``wind`` (the wind; the aircraft's radius, altitude,
+    airspeed, ground-speed and bank ranges; the tension range with the cable) and ``drogue``
+    (None without the cable): the offset of the drogue's mean position from the orbit centre
+    (and its components down- and cross-wind) and the radius of the circle about that mean that
+    contains its path.
+    """
+    sel = rec.t_s >= t_from
+    mean = {
+        "bank_deg": math.degrees(sv["bank_wind_rad"]), "roll_deg": math.degrees(sv["roll_rad"]),
+        "alpha_deg": math.degrees(sv["alpha_rad"]), "beta_deg": math.degrees(sv["beta_rad"]),
+        "thrust_n": sv["thrust_n"], "power_w": sv["power_w"], "tow_tension_n": sv["tow_tension_n"],
+    }
+    rows = {k: {"flown": v, "predicted": None} for k, v in mean.items()}
+    p = rec.pos_enu_m[sel]
+    c = cmd.centre_enu_m
+    r = np.hypot(p[:, 0] - c[0], p[:, 1] - c[1])
+    vg = np.hypot(rec.vel_enu_m_s[sel, 0], rec.vel_enu_m_s[sel, 1])
+    mu = np.degrees(np.abs(rec.bank_wind_rad[sel]))
+    w = np.asarray(setup.wind_enu_m_s, dtype=float)
+    ws = float(np.hypot(w[0], w[1]))
+    wind = {
+        "speed_m_s": ws, "from_deg": float(math.degrees(math.atan2(-w[0], -w[1])) % 360.0) if ws > 0 else 0.0,
+        "enu_m_s": [float(x) for x in w], "shear_exponent": setup.wind_shear_exponent,
+        "ref_altitude_m": setup.wind_ref_altitude_m, "turbulence": setup.turbulence,
+        "wind_at_aircraft_m_s": float(np.hypot(*setup.wind_at_m_s(cmd.altitude_m)[:2])),
+        "radius_dev_max_m": float(np.max(np.abs(r - cmd.radius_m))),
+        "altitude_dev_max_m": sv["altitude_dev_m"], "airspeed_dev_max_m_s": sv["airspeed_dev_m_s"],
+        "groundspeed_min_m_s": float(vg.min()), "groundspeed_max_m_s": float(vg.max()),
+        "bank_min_deg": float(mu.min()), "bank_max_deg": float(mu.max()),
+    }
+    if not with_cable:
+        rows["drogue_radius_m"] = {"flown": None, "predicted": None}
+        rows["drogue_altitude_m"] = {"flown": None, "predicted": None}
+        return rows, wind, None
+    tn = np.linalg.norm(rec.tow_force_enu_n[sel], axis=1)
+    wind["tension_min_n"], wind["tension_max_n"] = float(tn.min()), float(tn.max())
+    cs = cable_steady(rec, sel, c)
+    d = rec.drogue_enu_m[sel]
+    off = d[:, :2].mean(axis=0) - np.asarray(c[:2], dtype=float)
+    u = w[:2] / ws if ws > 0 else np.array([1.0, 0.0])
+    tp = rec.towpoint_enu_m[sel]
+    rows["drogue_radius_m"] = {"flown": cs["drogue_radius_m"], "predicted": None}
+    rows["drogue_altitude_m"] = {"flown": cs["drogue_altitude_m"], "predicted": None}
+    drogue = {
+        "target_altitude_m": target_altitude_m,
+        "towpoint_orbit_radius_m": float(np.mean(np.hypot(tp[:, 0] - c[0], tp[:, 1] - c[1]))),
+        "offset_from_centre_m": cs["drogue_offset_m"],
+        "offset_downwind_m": float(off @ u),
+        "offset_crosswind_m": float(off[0] * -u[1] + off[1] * u[0]),
+        "excursion_radius_m": cs["drogue_excursion_radius_m"],
+        "altitude_min_m": float(d[:, 2].min()), "altitude_max_m": float(d[:, 2].max()),
+        # least-squares velocity of the drogue over the window: is it still drifting?
+        "drift_m_s": [float(np.polyfit(rec.t_s[sel], d[:, i], 1)[0]) for i in range(2)],
+    }
+    return rows, wind, drogue
+
+
+def _settled_from(t_s, ok):
+    """First time after which ``ok`` holds to the end (t_s[0] if always, None if not at the end)."""
+    bad = np.nonzero(~ok)[0]
+    if len(bad) == 0:
+        return float(t_s[0])
+    if bad[-1] == len(ok) - 1:
+        return None
+    return float(t_s[bad[-1] + 1])
+
+
+def straight_start_summary(rec, load, steq, t_tr: float, steady, cmd) -> dict:
+    """``--start straight``: the straight-tow state started from, the transition's peak tensions, the settling times.
+
+    Peak tensions: the largest tow tension at the aircraft in the record and the largest segment
+    tension the cable met (sampled every control step), each with its time. Settling times
+    (None when not reached): the first time after which, up to the end, the tow tension stays
+    within 3 % of the predicted steady value at the flown orbit, and the drogue's radius within
+    10 % (at least 1 m) of its predicted value (the acceptance tolerances of the steady start).
+    """
+    out = {"mode": "straight", "transition_after_s": t_tr,
+           "straight_tow": None if steq is None else steq.as_dict()}
+    if load is None:
+        return out
+    ten = np.linalg.norm(rec.tow_force_enu_n, axis=1)
+    after = rec.t_s >= t_tr
+    i = int(np.argmax(np.where(after, ten, -1.0)))
+    out.update({
+        "peak_tow_tension_after_transition_n": float(ten[i]), "peak_tow_tension_t_s": float(rec.t_s[i]),
+        "peak_segment_tension_n": load.peak_tension_n, "peak_segment_tension_t_s": load.peak_tension_t_s,
+        "peak_segment": load.peak_tension_segment, "breaking_tension_n": load.breaking_tension_n,
+    })
+    if steady is not None:
+        t_pred = steady["tow_tension_n"]["predicted"]
+        d_pred = steady["drogue_radius_m"]["predicted"]
+        c = cmd.centre_enu_m
+        rd = np.hypot(rec.drogue_enu_m[:, 0] - c[0], rec.drogue_enu_m[:, 1] - c[1])
+        out["tension_settled_s"] = _settled_from(rec.t_s, np.abs(ten - t_pred) <= 0.03 * t_pred)
+        out["drogue_settled_s"] = _settled_from(rec.t_s, np.abs(rd - d_pred) <= max(0.1 * d_pred, 1.0))
+    return out
