@@ -74,7 +74,7 @@ def main(argv=None) -> int:
 
 def bench_cable(name: str, n: int, duration: float, repeat: int, wind: float) -> None:
     """The with-cable case: simulate's flight (default orbit, CableTow with n masses)."""
-    from flighttow.commands.simulate import cable_start, default_orbit
+    from flighttow.flight.orbit_plan import cable_start, default_orbit
     from flighttow.flight.cable_load import CableTow
     from flighttow.flight.cosim import wind_from
     from flighttow.specs import CableSpec, DrogueSpec

@@ -33,17 +33,28 @@ CASES = {
                          "--wind-shear-exponent", "0.14"],
 }
 
+LOG = Path(__file__).resolve().parents[2] / "shared" / "data" / "ardupilot-sitl-quadplane-loiter.tlog"
+"""The ArduPilot SITL log beside the repo (``../shared/data``)."""
+
+REPLAY_CASES = {
+    "replay_whole": [str(LOG), "--length", "1000", "--masses", "20"],
+    "replay_guided": [str(LOG), "--mode", "GUIDED", "--start", "equilibrium", "--length", "1000", "--masses", "20",
+                      "--tlog", "{out}/r.tlog", "--record", "{out}/r.npz"],
+    "replay_view": [str(LOG), "--view-only", "--from", "40", "--to", "80", "--tlog", "{out}/v.tlog"],
+}
+"""``flighttow replay`` cases (file outputs go into the case's folder)."""
+
 WALL_KEYS = ("wall_s", "loop_wall_s", "realtime_factor")
-WALL_ROWS = ("wall, s", "real-time factor")
+WALL_ROWS = ("wall, s", "real-time factor", "wall time, s")
 
 
-def _scrub(obj, out: str):
+def _scrub(obj, out: str, tag: str = "<OUT>"):
     if isinstance(obj, dict):
-        return {k: _scrub(v, out) for k, v in obj.items() if k not in WALL_KEYS}
+        return {k: _scrub(v, out, tag) for k, v in obj.items() if k not in WALL_KEYS}
     if isinstance(obj, list):
-        return [_scrub(v, out) for v in obj]
+        return [_scrub(v, out, tag) for v in obj]
     if isinstance(obj, str):
-        return obj.replace(out, "<OUT>")
+        return obj.replace(out, tag)
     return obj
 
 
@@ -74,6 +85,20 @@ def run_case(name: str, out_dir: Path, *, table_run: bool = False) -> tuple[dict
     return js, text
 
 
+def run_replay_case(name: str, out_dir: Path) -> tuple[dict, str]:
+    """(JSON without wall times, table without the wall-time row) of one ``replay`` case."""
+    from flighttow.commands.replay import table
+
+    out = str(out_dir / name)
+    Path(out).mkdir(parents=True, exist_ok=True)
+    args = ["replay", *[a.format(out=out) for a in REPLAY_CASES[name]]]
+    raw = json.loads(_main(args + ["--json"]))
+    js = _scrub(_scrub(raw, out), str(LOG), "<LOG>")
+    text = table(raw).replace(out, "<OUT>").replace(str(LOG), "<LOG>")
+    text = "\n".join(line for line in text.splitlines() if not line.strip().startswith(WALL_ROWS))
+    return js, text
+
+
 if __name__ == "__main__":  # write the reference files (only on the commit named in the docstring)
     import tempfile
 
@@ -81,7 +106,8 @@ if __name__ == "__main__":  # write the reference files (only on the commit name
     DATA.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory() as tmp:
         for name in names:
-            js, text = run_case(name, Path(tmp), table_run=True)
+            fn = run_replay_case if name in REPLAY_CASES else lambda n, d: run_case(n, d, table_run=True)
+            js, text = fn(name, Path(tmp))
             (DATA / f"{name}.json").write_text(json.dumps(js, indent=1, sort_keys=True) + "\n")
             (DATA / f"{name}.txt").write_text(text + "\n")
             print(name, "written")

@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 
 from flighttow.cli import main
-from flighttow.commands.simulate import cable_start
+from flighttow.flight.orbit_plan import cable_start
 from flighttow.equilibrium import solve_equilibrium
 from flighttow.flight.autopilot import OrbitCommand
 from flighttow.flight.cable_load import CableTow

@@ -19,7 +19,7 @@ from pathlib import Path
 
 import pytest
 
-from cli_golden import CASES, DATA, run_case
+from cli_golden import CASES, DATA, LOG, REPLAY_CASES, run_case, run_replay_case
 
 REL = 1e-7
 
@@ -64,3 +64,75 @@ def test_simulate_output_unchanged(name, tmp_path):
     assert len(lines) == len(ref_lines)
     for a, b in zip(lines, ref_lines):
         assert a == b or (name == "light_kick" and _numbers_close(a, b)), f"\n{a}\n{b}"
+
+
+def test_readme_python_example_runs(tmp_path, monkeypatch):
+    """The README's Python example, executed as written (in a scratch folder)."""
+    readme = (Path(__file__).parents[1] / "README.md").read_text()
+    section = readme.split("## Python", 1)[1]
+    code = section.split("```python\n", 1)[1].split("```", 1)[0]
+    monkeypatch.chdir(tmp_path)
+    exec(compile(code, "README.md", "exec"), {})
+    assert (tmp_path / "light-300s" / "drogue_path.png").stat().st_size > 10_000
+    assert (tmp_path / "light-300s" / "flight.npz").exists()
+
+
+@pytest.mark.parametrize("kwargs, message", [
+    ({"aircraft": "glider"}, "aircraft = 'glider' is unknown"),
+    ({"aircraft": "light", "duration_s": 0.5}, "duration = 0.5 s is out of range: valid range is [1, 36000] s"),
+    ({"aircraft": "light", "limit_margin": 0.7}, "limit-margin = 0.7 is out of range"),
+    ({"aircraft": "light", "wind_speed_m_s": float("nan")}, "wind-speed = nan m/s is out of range"),
+    ({"aircraft": "light", "kick_m": 5.0, "cable": False}, "kick: --kick needs the cable"),
+    ({"aircraft": "light", "start": "straight", "wind_speed_m_s": 3.0}, "start: --start straight is calm-air only"),
+    ({"aircraft": "light", "start": "straight", "transition_after_s": 900.0}, "transition-after = 900.0 s is out of range"),
+    ({"aircraft": "light", "start": "loop"}, "start = 'loop' is unknown"),
+    ({"aircraft": "light", "masses": 1}, "masses"),
+    ({"aircraft": "light", "material": "wool"}, "material = 'wool' is unknown"),
+    ({"aircraft": "light", "turbulence_severity": "wild"}, "turbulence-severity = 'wild' is unknown"),
+])
+def test_mission_refuses_bad_input_on_construction(kwargs, message):
+    from flighttow import Mission
+
+    with pytest.raises(ValueError) as exc:
+        Mission(**kwargs)
+    assert message in str(exc.value)
+
+
+def test_record_options_refuse_bad_rates():
+    from flighttow import RecordOptions
+
+    with pytest.raises(ValueError, match=r"telemetry-rate = 0.0 Hz is out of range"):
+        RecordOptions(telemetry_rate=0.0)
+
+
+def test_cli_and_library_share_the_messages(capsys):
+    """The command prints the library's message (exit 2) for the same bad value."""
+    from flighttow.cli import main
+
+    assert main(["simulate", "--aircraft", "light", "--duration", "0.5"]) == 2
+    assert "duration = 0.5 s is out of range: valid range is [1, 36000] s" in capsys.readouterr().err
+
+
+def test_result_carries_predictions_and_record(tmp_path):
+    """A short calm flight: the named result holds the equilibrium and the trim at the flown orbit,
+    and they are the table's predictions (tension, bank) and agree with the flown values."""
+    from flighttow import Mission, fly_mission
+
+    res = fly_mission(Mission(aircraft="light", duration_s=40.0, out_dir=str(tmp_path / "f"), plots=False))
+    assert res.predicted("tow_tension_n") == res.equilibrium.top_tension_n
+    assert res.predicted("bank_deg") == res.trim.bank_deg
+    assert abs(res.flown("tow_tension_n") / res.equilibrium.top_tension_n - 1) < 0.01
+    assert abs(res.flown("bank_deg") - res.trim.bank_deg) < 0.2
+    assert res.files["plots"] == [] and Path(res.files["record"]).exists()
+    assert len(res.record.t_s) > 100 and res.as_dict()["steady"] is res.steady
+
+
+@pytest.mark.parametrize("name", list(REPLAY_CASES))
+def test_replay_output_unchanged(name, tmp_path):
+    """``flighttow replay`` after its orchestration moved into ``records.replay_run``."""
+    if not LOG.is_file():
+        pytest.skip(f"ArduPilot SITL log not found at {LOG}")
+    js, text = run_replay_case(name, tmp_path)
+    bad = _close(js, json.loads((DATA / f"{name}.json").read_text()))
+    assert not bad, "\n".join(sorted(bad)[:20])
+    assert text == (DATA / f"{name}.txt").read_text().rstrip("\n")
