@@ -136,3 +136,16 @@ def test_replay_output_unchanged(name, tmp_path):
     bad = _close(js, json.loads((DATA / f"{name}.json").read_text()))
     assert not bad, "\n".join(sorted(bad)[:20])
     assert text == (DATA / f"{name}.txt").read_text().rstrip("\n")
+
+
+def test_commands_only_parse_and_print():
+    """Issue 9: no function in flighttow/commands/ longer than 60 lines (orchestration lives in the library)."""
+    import ast
+
+    root = Path(__file__).parents[1] / "flighttow" / "commands"
+    long = []
+    for f in sorted(root.glob("*.py")):
+        for node in ast.walk(ast.parse(f.read_text())):
+            if isinstance(node, ast.FunctionDef) and node.end_lineno - node.lineno + 1 > 60:
+                long.append(f"{f.name}:{node.name} ({node.end_lineno - node.lineno + 1} lines)")
+    assert not long, long

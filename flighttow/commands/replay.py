@@ -28,10 +28,7 @@ window, for logs written by flighttow), ``records`` (files written), ``wall_s``,
 
 from __future__ import annotations
 
-import math
 import sys
-
-import numpy as np
 
 from .common import add_cable_options, add_command, cable_from_args, drogue_from_args, format_table
 
@@ -79,123 +76,41 @@ def _warn(msg: str) -> None:
     print(f"flighttow replay: warning: {msg}", file=sys.stderr)
 
 
-def run(args) -> dict:
-    """Read, select, replay, write; returns the JSON dict."""
-    from ..records import mavlink, track as trk
-    from ..records.replay import replay_cable, replay_record
-    from ..specs import check_range
+def replay_from_args(args):
+    """The ``flighttow.records.log_replay.LogReplay`` the options describe (validated there)."""
+    from ..records.log_replay import LogReplay
 
-    step = check_range("step", args.step, 0, 1.0, lo_open=True, unit="s")
-    smooth = check_range("smooth", args.smooth, 0, 100, unit="m")
-    cable_rate = check_range("cable-rate", args.cable_rate, 0, 1000, unit="Hz")
-    check_range("pace", args.pace, 0, None, unit="x real time")
     cable = drogue = None
     if not args.view_only:
         cable, drogue = cable_from_args(args), drogue_from_args(args)
+    return LogReplay(
+        log=args.log, t_from_s=args.t_from, t_to_s=args.t_to, mode=args.mode, view_only=args.view_only,
+        start=args.start, step_s=args.step, lever_arm_b_m=args.lever_arm, smoothing_m=args.smooth,
+        retime=not args.no_retime, cable=cable, drogue=drogue, record=args.record, rrd=args.rrd, tlog=args.tlog,
+        mavlink=args.mavlink, pace=args.pace, cable_rate_hz=args.cable_rate,
+    )
 
+
+def run(args) -> dict:
+    """Build the replay from the options, run it (``replay_log``) with a progress bar on a terminal."""
+    from ..records.log_replay import replay_log
+
+    desc = replay_from_args(args)
+    bar = progress = None
+    if not desc.view_only and sys.stderr.isatty() and not args.json:
+        from tqdm import tqdm
+
+        bar = tqdm(total=100, unit="%", desc="replay", leave=False)
+
+        def progress(f):
+            """Move the progress bar to fraction ``f``."""
+            bar.n = int(100 * f)
+            bar.refresh()
     try:
-        tlog = mavlink.read_tlog(args.log)
-    except OSError as exc:
-        raise ValueError(f"log {args.log} cannot be read: {exc.strerror or exc}") from None
-    geo = mavlink.extract_track(tlog, retime=not args.no_retime)
-    for w in geo.warnings:
-        _warn(w)
-
-    segments = trk.mode_segments(geo)
-    t_from, t_to = args.t_from, args.t_to
-    if args.mode:
-        m0, m1 = trk.mode_window(geo, args.mode)
-        t_from = m0 if t_from is None else max(m0, t_from)
-        t_to = m1 if t_to is None else min(m1, t_to)
-    sel = trk.select_window(geo, t_from, t_to)
-    lever = args.lever_arm if args.lever_arm is not None else (geo.lever_arm_b_m or (0.0, 0.0, 0.0))
-    local = trk.local_track(sel, lever)
-
-    out = {
-        "log": str(args.log),
-        "samples": sel.n_samples,
-        "duration_s": sel.duration_s,
-        "track_messages": geo.track_messages,
-        "messages": geo.messages,
-        "source": geo.source,
-        "from_s": float(sel.t_s[0]),
-        "to_s": float(sel.t_s[-1]),
-        "mode": args.mode.upper() if args.mode else None,
-        "modes": [{"mode": n, "from_s": a, "to_s": b} for n, a, b in segments],
-        "orbit_centre_lat_deg": local.frame.lat0_deg,
-        "orbit_centre_lon_deg": local.frame.lon0_deg,
-        "orbiting": local.orbiting,
-        "lever_arm_b_m": list(lever),
-        "clock": geo.stats.get("clock"),
-        "retime_rms_s": geo.stats.get("retime_rms_s", 0.0),
-        "max_gap_s": geo.stats.get("max_gap_s", float(np.max(np.diff(geo.t_s)))),
-        "warnings": list(geo.warnings),
-        "drogue_radius_m": math.nan,
-        "max_tension_n": math.nan,
-    }
-    logged = {}
-    for name, (tc, vc) in geo.cable.items():
-        m = (tc >= sel.t_s[0]) & (tc <= sel.t_s[-1])
-        if m.any():
-            logged[name] = {"mean": float(np.mean(vc[m])), "max": float(np.max(vc[m]))}
-    if logged:
-        out["logged"] = logged
-
-    result = None
-    if not args.view_only:
-        progress = None
-        bar = None
-        if sys.stderr.isatty() and not args.json:
-            from tqdm import tqdm
-
-            bar = tqdm(total=100, unit="%", desc="replay", leave=False)
-
-            def progress(f):
-                """Move the progress bar to fraction ``f``."""
-                bar.n = int(100 * f)
-                bar.refresh()
-        try:
-            result = replay_cable(local, cable, drogue, step_s=step, start=args.start, node_rate_hz=max(cable_rate, 1.0),
-                                  smoothing_m=smooth, drogue_altitude_m=None, progress=progress)
-        finally:
-            if bar is not None:
-                bar.close()
-        out.update(result.summary())
-        out.update(result.info)
-
-    records = {}
-    if args.rrd or args.tlog or args.mavlink or args.record:
-        airspeed = geo.airspeed_m_s if geo.airspeed_m_s is not None else None
-        record = replay_record(local, result, airspeed_m_s=None if airspeed is None else sel.airspeed_m_s,
-                               t_airspeed_s=sel.t_s, meta={"start_unix_s": geo.t0_unix_s, "log": str(args.log)})
-        if args.record:
-            record.save(args.record)
-            records["record"] = {"path": str(args.record)}
-        if args.rrd:
-            from ..records import rerun_log
-
-            records["rrd"] = rerun_log.write_flight_rrd(record, args.rrd, cable_rate_hz=cable_rate)
-        if args.tlog or args.mavlink:
-            channels = {}
-            t_unix = geo.t0_unix_s + record.t_s
-            if result is not None:
-                every = max(1, int(round(0.1 / step)))  # cable channels at ~10 Hz
-                idx = np.arange(0, len(record.t_s), every)
-                t_unix = t_unix[idx]
-                d = result.drogue_enu_m[idx]
-                lat_a, lon_a, _ = local.frame.to_geodetic(record.pos_enu_m[idx])
-                lat_d, lon_d, h_d = local.frame.to_geodetic(d)
-                channels = {"tow_tens": result.tension_n[idx], "drg_rad": np.hypot(d[:, 0], d[:, 1]),
-                            "drg_alt": h_d, "drg_dlat": lat_d - lat_a, "drg_dlon": lon_d - lon_a}
-            sysid = mavlink.vehicle_id(tlog) or 1
-            packets = mavlink.merge_channels(tlog, t_unix if channels else [], channels, system_id=sysid)
-            if args.tlog:
-                records["tlog"] = {"path": str(args.tlog), "records": mavlink.write_packets(packets, args.tlog)}
-            if args.mavlink:
-                records["mavlink"] = {"path": args.mavlink,
-                                      "packets": mavlink.stream_packets(packets, args.mavlink, pace=args.pace)}
-    out["records"] = records
-    return out
+        return replay_log(desc, progress=progress, warn=_warn).summary
+    finally:
+        if bar is not None:
+            bar.close()
 
 
 def table(res: dict) -> str:

@@ -1,6 +1,9 @@
 """``flighttow simulate``: closed-loop JSBSim flight of the orbit with the lumped-mass cable.
 
-Flies the aircraft's default orbit (the baseline optimum with the limit margin, ``default_orbit``)
+This module parses the options into a ``flighttow.flight.mission.Mission``, flies it with
+``fly_mission`` and prints the table or the JSON; what the flight does is documented there.
+
+Flies the aircraft's default orbit (the baseline optimum with the limit margin, ``orbit_plan.default_orbit``)
 or the one given by ``--radius/--omega[/--altitude]``, for ``--duration`` seconds, with the orbit
 autopilot (flighttow.flight) and the cable co-simulated (flighttow.flight.cable_load), starting
 from the steady state (aircraft trimmed with the cable's pull, cable in its equilibrium shape).
@@ -73,6 +76,74 @@ def run(args) -> dict:
     return fly_mission(mission_from_args(args)).as_dict()
 
 
+def _wind_lines(res: dict) -> list[str]:
+    """Table lines of the wind summary (none in calm air)."""
+    lines = []
+    if "wind" not in res:
+        return lines
+    w = res["wind"]
+    turb = f", turbulence {w['turbulence']}" if w["turbulence"] else ""
+    lines.append(f"  wind {w['speed_m_s']:.2f} m/s from {w['from_deg']:.0f} deg (shear exponent {w['shear_exponent']:g}, "
+                 f"{w['wind_at_aircraft_m_s']:.2f} m/s at the aircraft{turb}): not a steady orbit, no predictions")
+    lines.append(f"  aircraft over the last orbits: radius within {w['radius_dev_max_m']:.2f} m of the commanded, altitude "
+                 f"{w['altitude_dev_max_m']:.2f} m, airspeed {w['airspeed_dev_max_m_s']:.3f} m/s; ground speed "
+                 f"{w['groundspeed_min_m_s']:.1f}..{w['groundspeed_max_m_s']:.1f} m/s, bank {w['bank_min_deg']:.1f}..{w['bank_max_deg']:.1f} deg")
+    if "tension_min_n" in w:
+        lines.append(f"  tow tension {w['tension_min_n']:.1f}..{w['tension_max_n']:.1f} N")
+    return lines
+
+
+def _drogue_lines(res: dict) -> list[str]:
+    """Table lines of the drogue summary."""
+    lines = []
+    if "drogue" not in res:
+        return lines
+    d = res["drogue"]
+    tgt = "" if d.get("target_altitude_m") is None else f" (target altitude {d['target_altitude_m']:g} m)"
+    extra = ""
+    if "offset_downwind_m" in d:
+        extra = f" ({d['offset_downwind_m']:+.2f} m downwind, {d['offset_crosswind_m']:+.2f} m crosswind)"
+    lines.append(f"  drogue: mean offset from the orbit centre {d['offset_from_centre_m']:.2f} m{extra}, "
+                 f"excursion radius {d['excursion_radius_m']:.2f} m{tgt}")
+    if "drift_m_s" in d:
+        lines.append(f"  drogue altitude {d['altitude_min_m']:.1f}..{d['altitude_max_m']:.1f} m; mean drift over the window "
+                     f"({d['drift_m_s'][0]:+.3f}, {d['drift_m_s'][1]:+.3f}) m/s east, north (0 when settled)")
+    return lines
+
+
+def _kick_lines(res: dict) -> list[str]:
+    """Table line of the kick's fitted decay against the least-damped mode."""
+    lines = []
+    if "kick" not in res:
+        return lines
+    k = res["kick"]
+    lines.append(f"  kick at {k['time_s']:.0f} s: fitted decay {k['fitted_decay_rate_1_s']:.5f} 1/s, frequency "
+                 f"{k['fitted_frequency_rad_s']:.4f} rad/s; least-damped mode {k['predicted_decay_rate_1_s']:.5f} 1/s, "
+                 f"{k['predicted_frequency_rad_s']:.4f} rad/s (decay {100 * k['decay_rate_rel_error']:+.1f} %)")
+    return lines
+
+
+def _start_lines(res: dict) -> list[str]:
+    """Table lines of a straight start."""
+    lines = []
+    if "start" not in res:
+        return lines
+    s = res["start"]
+    st = s.get("straight_tow") or {}
+    lines.append(f"  straight start: orbit commanded at {s['transition_after_s']:g} s" + (
+        f"; straight-tow state: tension {st['top_tension_n']:.1f} N, drogue {st['drogue_trail_m']:.0f} m behind and "
+        f"{st['drogue_depth_m']:.1f} m below (altitude {st['drogue_altitude_m']:.1f} m)" if st else ""))
+    if "peak_segment_tension_n" in s:
+        fmt = lambda t: "not settled" if t is None else f"{t:.0f} s"  # noqa: E731
+        lines.append(f"  peak tensions: {s['peak_segment_tension_n']:.1f} N (segment {s['peak_segment']}, at "
+                     f"{s['peak_segment_tension_t_s']:.1f} s; breaking {s['breaking_tension_n']:.0f} N), at the aircraft "
+                     f"after the transition {s['peak_tow_tension_after_transition_n']:.1f} N at {s['peak_tow_tension_t_s']:.1f} s")
+        if "tension_settled_s" in s:
+            lines.append(f"  settled: tow tension within 3 % from {fmt(s['tension_settled_s'])}, drogue radius within 10 % "
+                         f"from {fmt(s['drogue_settled_s'])}")
+    return lines
+
+
 def table(res: dict) -> str:
     """Readable validation table: flown vs predicted."""
     c = res["commanded"]
@@ -103,46 +174,7 @@ def table(res: dict) -> str:
             dv = v["flown"] - v["predicted"]
             diff = f"{dv:+.3g}" if k.endswith("_deg") or k.endswith("altitude_m") or v["predicted"] == 0 else f"{100 * dv / v['predicted']:+.2f} %"
         lines.append(f"  {k:<18} {f:>14} {p:>14} {diff:>12}")
-    if "wind" in res:
-        w = res["wind"]
-        turb = f", turbulence {w['turbulence']}" if w["turbulence"] else ""
-        lines.append(f"  wind {w['speed_m_s']:.2f} m/s from {w['from_deg']:.0f} deg (shear exponent {w['shear_exponent']:g}, "
-                     f"{w['wind_at_aircraft_m_s']:.2f} m/s at the aircraft{turb}): not a steady orbit, no predictions")
-        lines.append(f"  aircraft over the last orbits: radius within {w['radius_dev_max_m']:.2f} m of the commanded, altitude "
-                     f"{w['altitude_dev_max_m']:.2f} m, airspeed {w['airspeed_dev_max_m_s']:.3f} m/s; ground speed "
-                     f"{w['groundspeed_min_m_s']:.1f}..{w['groundspeed_max_m_s']:.1f} m/s, bank {w['bank_min_deg']:.1f}..{w['bank_max_deg']:.1f} deg")
-        if "tension_min_n" in w:
-            lines.append(f"  tow tension {w['tension_min_n']:.1f}..{w['tension_max_n']:.1f} N")
-    if "drogue" in res:
-        d = res["drogue"]
-        tgt = "" if d.get("target_altitude_m") is None else f" (target altitude {d['target_altitude_m']:g} m)"
-        extra = ""
-        if "offset_downwind_m" in d:
-            extra = f" ({d['offset_downwind_m']:+.2f} m downwind, {d['offset_crosswind_m']:+.2f} m crosswind)"
-        lines.append(f"  drogue: mean offset from the orbit centre {d['offset_from_centre_m']:.2f} m{extra}, "
-                     f"excursion radius {d['excursion_radius_m']:.2f} m{tgt}")
-        if "drift_m_s" in d:
-            lines.append(f"  drogue altitude {d['altitude_min_m']:.1f}..{d['altitude_max_m']:.1f} m; mean drift over the window "
-                         f"({d['drift_m_s'][0]:+.3f}, {d['drift_m_s'][1]:+.3f}) m/s east, north (0 when settled)")
-    if "kick" in res:
-        k = res["kick"]
-        lines.append(f"  kick at {k['time_s']:.0f} s: fitted decay {k['fitted_decay_rate_1_s']:.5f} 1/s, frequency "
-                     f"{k['fitted_frequency_rad_s']:.4f} rad/s; least-damped mode {k['predicted_decay_rate_1_s']:.5f} 1/s, "
-                     f"{k['predicted_frequency_rad_s']:.4f} rad/s (decay {100 * k['decay_rate_rel_error']:+.1f} %)")
-    if "start" in res:
-        s = res["start"]
-        st = s.get("straight_tow") or {}
-        lines.append(f"  straight start: orbit commanded at {s['transition_after_s']:g} s" + (
-            f"; straight-tow state: tension {st['top_tension_n']:.1f} N, drogue {st['drogue_trail_m']:.0f} m behind and "
-            f"{st['drogue_depth_m']:.1f} m below (altitude {st['drogue_altitude_m']:.1f} m)" if st else ""))
-        if "peak_segment_tension_n" in s:
-            fmt = lambda t: "not settled" if t is None else f"{t:.0f} s"  # noqa: E731
-            lines.append(f"  peak tensions: {s['peak_segment_tension_n']:.1f} N (segment {s['peak_segment']}, at "
-                         f"{s['peak_segment_tension_t_s']:.1f} s; breaking {s['breaking_tension_n']:.0f} N), at the aircraft "
-                         f"after the transition {s['peak_tow_tension_after_transition_n']:.1f} N at {s['peak_tow_tension_t_s']:.1f} s")
-            if "tension_settled_s" in s:
-                lines.append(f"  settled: tow tension within 3 % from {fmt(s['tension_settled_s'])}, drogue radius within 10 % "
-                             f"from {fmt(s['drogue_settled_s'])}")
+    lines += _wind_lines(res) + _drogue_lines(res) + _kick_lines(res) + _start_lines(res)
     d = res["deviations"]
     lines.append(f"  largest deviations: radius {d['radius_min_m']:.2f}..{d['radius_max_m']:.2f} m, "
                  f"altitude {d['altitude_max_m']:.2f} m, airspeed {d['airspeed_max_m_s']:.3f} m/s")

@@ -1,0 +1,188 @@
+"""A recorded flight replayed as one call: ``LogReplay`` describes it, ``replay_log`` runs it.
+
+The chain (each step documented where it lives): read the tlog (``mavlink.read_tlog``), extract
+the towpoint track (``mavlink.extract_track``: GLOBAL_POSITION_INT + ATTITUDE, fallback
+GPS_RAW_INT, retimed against the logged velocities), select the window (``--from/--to`` or
+the longest segment of a flight mode: ``track.select_window``, ``track.mode_window``), convert
+it to the local ENU frame with the lever arm (``track.local_track``), drive the cable with it
+(``replay.replay_cable``), and write what was asked (FlightRecord .npz, rerun .rrd, a tlog of the
+input's messages with the cable channels merged in, or the same streamed live).
+
+``replay_log`` returns a ``LogReplayResult``: ``summary`` is the JSON of ``flighttow replay
+--json``; ``cable`` the ``ReplayResult`` (None with ``view_only``); ``track`` the local track.
+
+Tests: tests/test_replay.py (the ArduPilot log, damaged logs, starts), tests/test_mission.py
+(the command's output unchanged against its pre-refactor output).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..specs import CableSpec, DrogueSpec, check_range
+
+START_MODES = ("auto", "hanging", "equilibrium")
+
+
+@dataclass(frozen=True)
+class LogReplay:
+    """A replay of ``log`` (a tlog path), validated on construction (SI units).
+
+    ``t_from_s``/``t_to_s``: window in seconds since the log's first position sample; ``mode``:
+    replay the longest segment flown in that flight mode; ``view_only``: no cable; ``start``:
+    auto, hanging or equilibrium; ``step_s``: towpoint exchange step; ``lever_arm_b_m``: tow
+    point from the CG, body forward/right/down (None: the log's channels, else zero);
+    ``smoothing_m``: RMS tolerance of the track spline; ``retime``: velocity-consistent retiming;
+    ``cable``/``drogue``: specs (None: the paper's baseline). Outputs: ``record`` (.npz),
+    ``rrd``, ``tlog``, ``mavlink`` URL, ``pace``, ``cable_rate_hz`` (cable shapes in the rrd).
+    """
+
+    log: str
+    t_from_s: float | None = None
+    t_to_s: float | None = None
+    mode: str | None = None
+    view_only: bool = False
+    start: str = "auto"
+    step_s: float = 0.05
+    lever_arm_b_m: tuple | None = None
+    smoothing_m: float = 0.0
+    retime: bool = True
+    cable: CableSpec | None = None
+    drogue: DrogueSpec | None = None
+    record: str | None = None
+    rrd: str | None = None
+    tlog: str | None = None
+    mavlink: str | None = None
+    pace: float = 1.0
+    cable_rate_hz: float = 5.0
+
+    def __post_init__(self):
+        object.__setattr__(self, "step_s", check_range("step", self.step_s, 0, 1.0, lo_open=True, unit="s"))
+        object.__setattr__(self, "smoothing_m", check_range("smooth", self.smoothing_m, 0, 100, unit="m"))
+        object.__setattr__(self, "cable_rate_hz", check_range("cable-rate", self.cable_rate_hz, 0, 1000, unit="Hz"))
+        check_range("pace", self.pace, 0, None, unit="x real time")
+        if self.start not in START_MODES:
+            raise ValueError(f"start = {self.start!r} is unknown: choose one of {', '.join(START_MODES)}")
+
+
+@dataclass
+class LogReplayResult:
+    """What ``replay_log`` returns: the JSON ``summary``, the cable's ``ReplayResult`` (or None),
+    the local ENU ``track`` replayed and the ``FlightRecord`` written (None when none was asked)."""
+
+    summary: dict
+    cable: object
+    track: object
+    record: object = None
+
+
+def _track_summary(r: LogReplay, geo, sel, local, lever, segments) -> dict:
+    """The log's and the window's part of the summary (NaN placeholders for the cable's)."""
+    out = {
+        "log": str(r.log),
+        "samples": sel.n_samples,
+        "duration_s": sel.duration_s,
+        "track_messages": geo.track_messages,
+        "messages": geo.messages,
+        "source": geo.source,
+        "from_s": float(sel.t_s[0]),
+        "to_s": float(sel.t_s[-1]),
+        "mode": r.mode.upper() if r.mode else None,
+        "modes": [{"mode": n, "from_s": a, "to_s": b} for n, a, b in segments],
+        "orbit_centre_lat_deg": local.frame.lat0_deg,
+        "orbit_centre_lon_deg": local.frame.lon0_deg,
+        "orbiting": local.orbiting,
+        "lever_arm_b_m": list(lever),
+        "clock": geo.stats.get("clock"),
+        "retime_rms_s": geo.stats.get("retime_rms_s", 0.0),
+        "max_gap_s": geo.stats.get("max_gap_s", float(np.max(np.diff(geo.t_s)))),
+        "warnings": list(geo.warnings),
+        "drogue_radius_m": math.nan,
+        "max_tension_n": math.nan,
+    }
+    logged = {}
+    for name, (tc, vc) in geo.cable.items():
+        m = (tc >= sel.t_s[0]) & (tc <= sel.t_s[-1])
+        if m.any():
+            logged[name] = {"mean": float(np.mean(vc[m])), "max": float(np.max(vc[m]))}
+    if logged:
+        out["logged"] = logged
+    return out
+
+
+def _telemetry(r: LogReplay, tlog, geo, local, record, result, records: dict) -> None:
+    """The input log's messages with the replay's cable channels (~10 Hz), to a tlog and/or live."""
+    from . import mavlink
+
+    channels = {}
+    t_unix = geo.t0_unix_s + record.t_s
+    if result is not None:
+        every = max(1, int(round(0.1 / r.step_s)))
+        idx = np.arange(0, len(record.t_s), every)
+        t_unix = t_unix[idx]
+        d = result.drogue_enu_m[idx]
+        lat_a, lon_a, _ = local.frame.to_geodetic(record.pos_enu_m[idx])
+        lat_d, lon_d, h_d = local.frame.to_geodetic(d)
+        channels = {"tow_tens": result.tension_n[idx], "drg_rad": np.hypot(d[:, 0], d[:, 1]),
+                    "drg_alt": h_d, "drg_dlat": lat_d - lat_a, "drg_dlon": lon_d - lon_a}
+    sysid = mavlink.vehicle_id(tlog) or 1
+    packets = mavlink.merge_channels(tlog, t_unix if channels else [], channels, system_id=sysid)
+    if r.tlog:
+        records["tlog"] = {"path": str(r.tlog), "records": mavlink.write_packets(packets, r.tlog)}
+    if r.mavlink:
+        records["mavlink"] = {"path": r.mavlink, "packets": mavlink.stream_packets(packets, r.mavlink, pace=r.pace)}
+
+
+def replay_log(r: LogReplay, *, progress=None, warn=None) -> LogReplayResult:
+    """Read, select, replay and write; ``progress(fraction)`` and ``warn(message)`` are optional callbacks.
+
+    ValueError for a log that cannot be read or holds no usable positions (the good part of a
+    damaged log is replayed, its damage passed to ``warn``); SimulationError if the cable diverges.
+    """
+    from . import mavlink, track as trk
+    from .replay import replay_cable, replay_record
+
+    try:
+        tlog = mavlink.read_tlog(r.log)
+    except OSError as exc:
+        raise ValueError(f"log {r.log} cannot be read: {exc.strerror or exc}") from None
+    geo = mavlink.extract_track(tlog, retime=r.retime)
+    for w in geo.warnings:
+        if warn is not None:
+            warn(w)
+    segments = trk.mode_segments(geo)
+    t_from, t_to = r.t_from_s, r.t_to_s
+    if r.mode:
+        m0, m1 = trk.mode_window(geo, r.mode)
+        t_from = m0 if t_from is None else max(m0, t_from)
+        t_to = m1 if t_to is None else min(m1, t_to)
+    sel = trk.select_window(geo, t_from, t_to)
+    lever = r.lever_arm_b_m if r.lever_arm_b_m is not None else (geo.lever_arm_b_m or (0.0, 0.0, 0.0))
+    local = trk.local_track(sel, lever)
+    out = _track_summary(r, geo, sel, local, lever, segments)
+    result = None
+    if not r.view_only:
+        cable = CableSpec() if r.cable is None else r.cable
+        drogue = DrogueSpec() if r.drogue is None else r.drogue
+        result = replay_cable(local, cable, drogue, step_s=r.step_s, start=r.start, node_rate_hz=max(r.cable_rate_hz, 1.0),
+                              smoothing_m=r.smoothing_m, drogue_altitude_m=None, progress=progress)
+        out.update(result.summary())
+        out.update(result.info)
+    records, record = {}, None
+    if r.rrd or r.tlog or r.mavlink or r.record:
+        record = replay_record(local, result, airspeed_m_s=None if geo.airspeed_m_s is None else sel.airspeed_m_s,
+                               t_airspeed_s=sel.t_s, meta={"start_unix_s": geo.t0_unix_s, "log": str(r.log)})
+        if r.record:
+            record.save(r.record)
+            records["record"] = {"path": str(r.record)}
+        if r.rrd:
+            from . import rerun_log
+
+            records["rrd"] = rerun_log.write_flight_rrd(record, r.rrd, cable_rate_hz=r.cable_rate_hz)
+        if r.tlog or r.mavlink:
+            _telemetry(r, tlog, geo, local, record, result, records)
+    out["records"] = records
+    return LogReplayResult(out, result, local, record)
