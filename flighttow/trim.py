@@ -110,6 +110,49 @@ def limit_margins(ac: AircraftSpec, bank_rad, cl, load_factor, thrust_n, power_w
     return m
 
 
+def solve_alpha_thrust(ac: AircraftSpec, qs: float, lift_req: float, t_along: float, *, tol: float = 1e-12,
+                       max_iter: int = 50):
+    """Angle of attack and thrust that give the required forces (Eqs. 41-42 with 44-45 as the start).
+
+    Newton on f(alpha, F) = [F cos a - qS C_D - t_along, F sin a + qS C_L - lift_req]: ``t_along``
+    is the force the thrust must supply along the air-relative velocity beyond the drag, and
+    ``lift_req`` the force normal to it (lift plus the thrust's normal part). Returns
+    ``(alpha, thrust, relative residual, iterations)``; the caller judges convergence.
+    """
+    cl_guess = lift_req / qs  # Eq. 44
+    alpha = ac.alpha0_rad + cl_guess / ac.cl_alpha
+    thrust = qs * ac.drag_coefficient(cl_guess) + t_along  # Eq. 45
+    scale = max(lift_req, abs(thrust), 1.0)
+    it = 0
+    res = math.inf
+    for it in range(1, max_iter + 1):
+        cl = ac.lift_coefficient(alpha)
+        cd = ac.drag_coefficient(cl)
+        f = np.array([thrust * math.cos(alpha) - qs * cd - t_along, thrust * math.sin(alpha) + qs * cl - lift_req])
+        res = float(np.max(np.abs(f)) / scale)
+        if res < tol:
+            break
+        dcl = ac.cl_alpha
+        dcd = 2.0 * ac.k_induced * cl * dcl
+        jac = np.array(
+            [
+                [-thrust * math.sin(alpha) - qs * dcd, math.cos(alpha)],
+                [thrust * math.cos(alpha) + qs * dcl, math.sin(alpha)],
+            ]
+        )
+        try:
+            da, dt = np.linalg.solve(jac, -f)
+        except np.linalg.LinAlgError:
+            raise SolverError("trim: singular Jacobian in Newton's method") from None
+        alpha += float(np.clip(da, -0.2, 0.2))
+        thrust += float(dt)
+        if not (math.isfinite(alpha) and math.isfinite(thrust)):
+            break
+    else:
+        it = max_iter
+    return alpha, thrust, res, it
+
+
 def trim_turn(
     ac: AircraftSpec,
     radius_m: float,
@@ -143,38 +186,7 @@ def trim_turn(
     bank = math.atan2(m * v * v / r - t1, vertical)  # Eq. 43
     lift_req = vertical / math.cos(bank)  # F_t sin(alpha) + q S C_L
 
-    # Newton on f(alpha, F) = [F cos a - qS C_D - T2, F sin a + qS C_L - lift_req]
-    cl_guess = lift_req / qs  # Eq. 44
-    alpha = ac.alpha0_rad + cl_guess / ac.cl_alpha
-    thrust = qs * ac.drag_coefficient(cl_guess) + t2  # Eq. 45
-    scale = max(lift_req, abs(thrust), 1.0)
-    it = 0
-    res = math.inf
-    for it in range(1, max_iter + 1):
-        cl = ac.lift_coefficient(alpha)
-        cd = ac.drag_coefficient(cl)
-        f = np.array([thrust * math.cos(alpha) - qs * cd - t2, thrust * math.sin(alpha) + qs * cl - lift_req])
-        res = float(np.max(np.abs(f)) / scale)
-        if res < tol:
-            break
-        dcl = ac.cl_alpha
-        dcd = 2.0 * ac.k_induced * cl * dcl
-        jac = np.array(
-            [
-                [-thrust * math.sin(alpha) - qs * dcd, math.cos(alpha)],
-                [thrust * math.cos(alpha) + qs * dcl, math.sin(alpha)],
-            ]
-        )
-        try:
-            da, dt = np.linalg.solve(jac, -f)
-        except np.linalg.LinAlgError:
-            raise SolverError("turn trim: singular Jacobian in Newton's method") from None
-        alpha += float(np.clip(da, -0.2, 0.2))
-        thrust += float(dt)
-        if not (math.isfinite(alpha) and math.isfinite(thrust)):
-            break
-    else:
-        it = max_iter
+    alpha, thrust, res, it = solve_alpha_thrust(ac, qs, lift_req, t2, tol=tol, max_iter=max_iter)
     if not (res < 1e-8 and math.isfinite(alpha) and math.isfinite(thrust)):
         raise SolverError(
             f"turn trim did not converge (residual {res:.2e} after {it} Newton steps) at "
