@@ -1,0 +1,862 @@
+"""Periodic cable states behind a periodic tow-point path in a steady wind (no I/O).
+
+Why periodic
+------------
+In still air a circular tow has a quasi-stationary solution: the cable is at rest in the frame
+rotating with the aircraft (``flighttow.equilibrium``, paper Sec. IV.A, Eqs. 33-36). A steady
+wind breaks the axisymmetry: in the rotating frame the air moves, the relative flow changes
+with the heading, and the cable has no steady shape. The paper's last section (Sec. V, limits)
+says so: with a crosswind "periodic solutions of the cable in the rotating frame are obtained",
+and slightly elliptic orbits upwind of the target are one remedy. This module computes those
+periodic solutions directly.
+
+Equations
+---------
+Model: the lumped-mass cable of Sec. III (Eqs. 14-32, ``flighttow.cable.model``) in the inertial
+ENU frame with the tow point prescribed on a ``TowPath`` p_tow(t) and a steady wind w(z)
+(uniform, or the power law w_ref ((z - z_g) / z_ref)^a that ``CableModel`` supports):
+
+    dp_k/dt = v_k,   dv_k/dt = F_k(p, v - w(z), p_tow(t)) / m_k,          x = (p, v) in R^{6n}.
+
+Discretisation: exactly the flight code's integrator (``flighttow.cable.integrate.advance_kernel``:
+symplectic Euler substeps h <= 0.9 L_s / c, the tow point on the cubic Hermite curve between
+the path's exact (p, v) at the ends of each of N caller steps of T / N). The period map is
+
+    P(x_0) = x(T; x_0),  T = 2 pi / omega,
+
+and a periodic state is a fixed point of P, or, for a path whose centre drifts at u (the
+air-carried circle), of P(x_0) - S with S the shift (u T) of every node position:
+
+    G(x_0) = P(x_0) - S - x_0 = 0.                                              (1)
+
+Shooting by Newton-Krylov: in scaled variables z = D^-1 x (positions / L_s, velocities /
+(omega L_s)), Newton steps solve (M - I) dz = -G with the monodromy matrix M = dP/dx_0 by
+restarted GMRES; M v is a forward difference of the period map,
+M v ~ (P(z + eps v) - P(z)) / eps with |eps v| = 1e-6 (``FD_EPS``; one period integration per
+product). Inexact Newton: GMRES relative tolerance eta_k = min(0.1, max(0.5 (|G_k| / |G_{k-1}|)^2,
+0.1 tol / |G_k|)), backtracking on |G| (halving, up to 5 times). Convergence:
+|G|_inf (scaled) <= tol (default 1e-8, i.e. 1e-8 L_s in position).
+
+Start: the calm equilibrium for the path's radius and rate (``solve_equilibrium``), placed on
+the path at t = 0 (``CableEquilibrium.placed_at``) with the drift added to the velocities, then
+``pre_periods`` plain periods, and coarse-to-fine: the whole solve is first done with
+``coarse_n`` masses (a period there costs (n / n_c)^2 less), its periodic state is interpolated
+along the unstrained arc length s (node k at s = k L / n, the tow point at s = L; cubic splines
+of positions and velocities) to the next level, and Newton continues there.
+
+Floquet multipliers: the leading eigenvalues mu of M (largest |mu|) by ARPACK (``eigs``) on a
+``LinearOperator`` whose action is the difference quotient above. They are reported as mu and
+as nondimensional exponents lambda_nd = log(mu) / (omega T) = log(mu) / (2 pi), the same
+convention as ``flighttow.stability`` (eigenvalue / omega, time theta = omega t): Re lambda_nd
+is exact, Im lambda_nd is defined modulo 1 (principal branch). Stable when max |mu| < 1.
+For the calm circle the inertial monodromy equals exp(A T) of the rotating-frame Jacobian A
+(the frame has turned by 2 pi after one period), so mu = exp(lambda T): the first test below.
+
+Statistics of the periodic state (one period, ``samples`` evenly spaced times, endpoint not
+repeated; for a drifting path in the frame moving with the centre): drogue mean position,
+excursion radius = largest horizontal distance of the drogue from that mean, altitude min /
+max / range, tension at the tow point (top segment, from the sampled node positions) min / max,
+largest segment tension, first harmonics 2 <(q - q_mean) cos(omega t)>, 2 <(q - q_mean) sin(omega t)>.
+
+Tests (tests/test_periodic.py)
+------------------------------
+* zero wind, calm circle: the periodic state equals the quasi-stationary equilibrium (drogue
+  radius, altitude and top tension within 1e-4 relative) and its leading Floquet multipliers
+  equal exp(lambda T) of ``flighttow.stability``'s least-damped eigenvalues within 1 % (n = 20,
+  a 2 ms substep so the discrete map is close to the continuous one);
+* uniform wind, circle drifting with the air: the calm equilibrium carried by the wind
+  (Galilean invariance; drogue radius about the moving centre and top tension within 1e-4);
+* ground-fixed circle in wind (n = 20): a long time integration of the same case with
+  ``CableIntegrator`` (an independent loop) ends on the periodic drogue path within 1 % of the
+  excursion radius, with the same tension range within 1 %; and the Picard (long-integration)
+  method of this module agrees with Newton-Krylov;
+* ``TowPath``: analytic derivatives against central differences, the calm circle equals
+  ``CircularTowpoint`` bit for bit, validation messages.
+
+Measured (2-core machine shared with another session; ``scripts/bench.py`` "periodic" row and
+the commands given in each line) -- see the end of this docstring.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+import scipy.sparse.linalg as spla
+from numba import njit
+from scipy.interpolate import CubicSpline
+
+from .cable.integrate import advance_kernel
+from .cable.model import CableModel, segment_tensions
+from .equilibrium import solve_equilibrium
+from .errors import SimulationError, SolverError
+from .specs import CableSpec, DrogueSpec, check_int, check_range
+from .tow_path import TowPath
+
+FD_EPS = 1e-6
+"""Size of the forward-difference perturbation, |eps v|_2 in scaled units (1e-6 segment lengths).
+
+Absolute, not relative to |z|: the scaled positions are large (altitude / L_s ~ 200) but the
+period map has kinks (segments going slack and taut again during the period), so a relative
+step of 1e-6 |z| lands in the kinks' range and the difference quotients change by tens of per
+cent with the step; at 1e-6 absolute they agree with 1e-7 to 0.5 % (n = 20, wind 5 m/s)."""
+
+_STATUS = {
+    1: "the cable state became NaN/inf",
+    2: "a segment tension exceeded the divergence bound",
+    3: "a cable node moved more than three cable lengths from the tow point",
+    4: "more than half of the segments went slack at once",
+}
+
+
+@njit(cache=True)
+def _period_kernel(
+    pos, vel, tow_p, tow_v, nsub, h, wind, z_ref, shear, z_ground,
+    mass, ls, ea, diam, cda, g, ground_z, law, cn0, ct0, rho_tab, sound_tab,
+    tension_limit, check_slack, record, rec_pos, rec_vel,
+):
+    """Advance pos/vel (n,3) over len(tow_p) - 1 caller steps; returns (status, step index).
+
+    The tow point moves on the Hermite curve between (tow_p[k], tow_v[k]) and
+    (tow_p[k+1], tow_v[k+1]) in caller step k. With ``record`` the states after every step are
+    written to rec_pos / rec_vel[k + 1] (and the start to [0]).
+    """
+    n = pos.shape[0]
+    steps = tow_p.shape[0] - 1
+    force = np.empty(3)
+    tension = np.empty(n)
+    if record:
+        rec_pos[0] = pos
+        rec_vel[0] = vel
+    for k in range(steps):
+        status = advance_kernel(
+            pos, vel, nsub, h, tow_p[k], tow_v[k], tow_p[k + 1], tow_v[k + 1], wind, z_ref, shear, z_ground,
+            mass, ls, ea, diam, cda, g, ground_z, law, cn0, ct0, rho_tab, sound_tab, tension_limit, force, tension,
+        )
+        if status == 4 and not check_slack:
+            status = 0
+        if status != 0:
+            return status, k
+        if record:
+            rec_pos[k + 1] = pos
+            rec_vel[k + 1] = vel
+    return 0, steps
+
+
+class PeriodMap:
+    """The period map P(x0) = x(T) of ``model`` behind ``path`` (see the module docstring).
+
+    ``steps`` caller steps per period (the Hermite tow-point knots, also the sampling of the
+    recorded period); substeps of at most ``safety`` L_s / c and ``substep_max_s``.
+    ``calls`` counts period integrations. ``check_slack`` (off by default) stops a period in
+    which more than half the segments are slack at once (the integrator's divergence heuristic;
+    Newton iterates far from the solution can pass through such states legitimately).
+    """
+
+    def __init__(self, model: CableModel, path: TowPath, *, steps: int = 180, safety: float = 0.9,
+                 substep_max_s: float | None = None, check_slack: bool = False):
+        self.model = model
+        self.path = path
+        self.steps = check_int("steps", steps, 4, 100000)
+        self.period_s = path.period_s
+        self.t_s = np.linspace(0.0, self.period_s, self.steps + 1)
+        p, v, _ = path.sample(self.t_s)
+        self.tow_p = np.ascontiguousarray(p)
+        self.tow_v = np.ascontiguousarray(v)
+        dt = self.period_s / self.steps
+        limit = safety * model.cable.max_stable_step_s()
+        if substep_max_s is not None:
+            limit = min(limit, float(substep_max_s))
+        self.nsub = max(1, int(math.ceil(dt / limit - 1e-9)))
+        self.substep_s = dt / self.nsub
+        self.check_slack = bool(check_slack)
+        self.tension_limit_n = 20.0 * model.cable.breaking_tension_n
+        self._params = model.params()
+        self._wind = model.wind_params()
+        n = model.n
+        ls = model.cable.segment_length_m
+        self.scale = np.concatenate([np.full(3 * n, ls), np.full(3 * n, ls * path.omega_rad_s)])
+        shift = np.zeros(6 * n)
+        shift[: 3 * n] = np.tile(path.drift_m_s * self.period_s, n)
+        self.shift = shift
+        self.calls = 0
+        self._dummy = np.zeros((1, n, 3))
+
+    @property
+    def n(self) -> int:
+        """Number of lumped masses."""
+        return self.model.n
+
+    def run(self, x0: np.ndarray, *, record: bool = False):
+        """Integrate one period from the state x0 (6n,) SI; returns x(T), or (x(T), pos, vel) recorded.
+
+        Raises SimulationError when the integration diverges.
+        """
+        n = self.n
+        x0 = np.asarray(x0, float)
+        pos = np.ascontiguousarray(x0[: 3 * n].reshape(n, 3).copy())
+        vel = np.ascontiguousarray(x0[3 * n :].reshape(n, 3).copy())
+        if record:
+            rp = np.empty((self.steps + 1, n, 3))
+            rv = np.empty((self.steps + 1, n, 3))
+        else:
+            rp = rv = self._dummy
+        status, k = _period_kernel(
+            pos, vel, self.tow_p, self.tow_v, self.nsub, self.substep_s, *self._wind, *self._params,
+            self.tension_limit_n, self.check_slack, record, rp, rv,
+        )
+        self.calls += 1
+        if status:
+            raise SimulationError(f"period map stopped at t = {self.t_s[k + 1]:.3f} s of the period: {_STATUS[status]}")
+        x1 = np.concatenate([pos.ravel(), vel.ravel()])
+        return (x1, rp, rv) if record else x1
+
+    def residual(self, x0: np.ndarray) -> np.ndarray:
+        """G(x0) = P(x0) - S - x0 (SI units, (6n,))."""
+        return self.run(x0) - self.shift - np.asarray(x0, float)
+
+    def scaled_norm(self, g: np.ndarray) -> float:
+        """|D^-1 g|_inf: positions per segment length, velocities per omega L_s."""
+        return float(np.max(np.abs(g / self.scale)))
+
+
+@dataclass(frozen=True)
+class FloquetResult:
+    """Leading Floquet multipliers (largest |mu| first) of a periodic state.
+
+    ``exponents_nd`` = log(mu) / (2 pi) (nondimensional, as ``flighttow.stability``'s
+    eigenvalue / omega; imaginary part modulo 1). ``matvecs``: monodromy products used.
+    """
+
+    multipliers: np.ndarray
+    exponents_nd: np.ndarray
+    matvecs: int
+    wall_s: float
+
+    @property
+    def max_multiplier_abs(self) -> float:
+        """Largest |mu|."""
+        return float(np.max(np.abs(self.multipliers))) if self.multipliers.size else math.nan
+
+    @property
+    def stable(self) -> bool:
+        """True when every computed multiplier lies inside the unit circle."""
+        return self.max_multiplier_abs < 1.0
+
+    def as_dict(self) -> dict:
+        """JSON-ready summary."""
+        return {
+            "multipliers": [[float(m.real), float(m.imag)] for m in self.multipliers],
+            "abs": [float(abs(m)) for m in self.multipliers],
+            "exponents_nd": [[float(e.real), float(e.imag)] for e in self.exponents_nd],
+            "max_multiplier_abs": self.max_multiplier_abs,
+            "stable": self.stable,
+            "matvecs": self.matvecs,
+            "wall_s": self.wall_s,
+        }
+
+
+@dataclass(frozen=True)
+class PeriodicState:
+    """A periodic cable state x(t + T) = x(t) (+ drift shift) and its one-period statistics.
+
+    Samples (``samples`` + 1 times from 0 to T inclusive): ``t_s``, ``towpoint_enu_m``,
+    ``nodes_enu_m`` (m+1, n, 3), ``velocities_enu_m_s`` (m+1, n, 3), ``tensions_n`` (m+1, n).
+    Statistics exclude the repeated endpoint and, for a drifting path, are taken in the frame
+    moving with the path's centre (``drift_m_s`` t subtracted).
+    """
+
+    path: TowPath
+    model: CableModel
+    x0: np.ndarray
+    t_s: np.ndarray
+    towpoint_enu_m: np.ndarray
+    nodes_enu_m: np.ndarray
+    velocities_enu_m_s: np.ndarray
+    tensions_n: np.ndarray
+    residual: float
+    iterations: int
+    period_maps: int
+    wall_s: float
+    method: str
+    converged: bool
+    substep_s: float
+    history: tuple = ()
+    floquet: FloquetResult | None = None
+    extra: dict = field(default_factory=dict)
+
+    @property
+    def drogue_enu_m(self) -> np.ndarray:
+        """Drogue track (m+1, 3) over one period, ground frame."""
+        return self.nodes_enu_m[:, 0, :]
+
+    @property
+    def top_tension_history_n(self) -> np.ndarray:
+        """Tension at the tow point (m+1,) over one period."""
+        return self.tensions_n[:, -1]
+
+    def _relative_drogue(self) -> np.ndarray:
+        d = self.drogue_enu_m[:-1]
+        return d - self.t_s[:-1, None] * self.path.drift_m_s[None, :]
+
+    @property
+    def drogue_mean_enu_m(self) -> np.ndarray:
+        """Mean drogue position over the period (path-centre frame at t = 0 for a drifting path)."""
+        return self._relative_drogue().mean(axis=0)
+
+    @property
+    def excursion_radius_m(self) -> float:
+        """Largest horizontal distance of the drogue from its mean position."""
+        d = self._relative_drogue() - self.drogue_mean_enu_m
+        return float(np.max(np.hypot(d[:, 0], d[:, 1])))
+
+    @property
+    def altitude_min_m(self) -> float:
+        """Lowest drogue altitude over the period."""
+        return float(self.drogue_enu_m[:-1, 2].min())
+
+    @property
+    def altitude_max_m(self) -> float:
+        """Highest drogue altitude over the period."""
+        return float(self.drogue_enu_m[:-1, 2].max())
+
+    @property
+    def altitude_range_m(self) -> float:
+        """Drogue altitude max - min."""
+        return self.altitude_max_m - self.altitude_min_m
+
+    @property
+    def top_tension_min_n(self) -> float:
+        """Smallest tension at the tow point over the period."""
+        return float(self.top_tension_history_n[:-1].min())
+
+    @property
+    def top_tension_max_n(self) -> float:
+        """Largest tension at the tow point over the period."""
+        return float(self.top_tension_history_n[:-1].max())
+
+    @property
+    def max_segment_tension_n(self) -> float:
+        """Largest tension of any segment at any sample."""
+        return float(self.tensions_n[:-1].max())
+
+    @property
+    def drogue_radius_about_centre_m(self) -> np.ndarray:
+        """Horizontal distance (m,) of the drogue from the path's (moving) centre at each sample."""
+        d = self._relative_drogue()
+        c = self.path.centre_enu_m(0.0)
+        return np.hypot(d[:, 0] - c[0], d[:, 1] - c[1])
+
+    def first_harmonics(self) -> np.ndarray:
+        """(3, 2): 2 <(q - q_mean) cos(omega t)>, 2 <(q - q_mean) sin(omega t)> for q = drogue x, y, z."""
+        d = self._relative_drogue() - self.drogue_mean_enu_m
+        wt = self.path.omega_rad_s * self.t_s[:-1]
+        return np.stack([2.0 * (d * np.cos(wt)[:, None]).mean(axis=0), 2.0 * (d * np.sin(wt)[:, None]).mean(axis=0)], axis=1)
+
+    def as_dict(self) -> dict:
+        """JSON-ready summary (no time series)."""
+        h = self.first_harmonics()
+        return {
+            "path": self.path.as_dict(),
+            "n": self.model.n,
+            "wind_enu_m_s": self.model.wind_enu_m_s.tolist(),
+            "wind_shear_exponent": self.model.wind_shear_exponent,
+            "drogue_mean_enu_m": self.drogue_mean_enu_m.tolist(),
+            "excursion_radius_m": self.excursion_radius_m,
+            "altitude_min_m": self.altitude_min_m,
+            "altitude_max_m": self.altitude_max_m,
+            "altitude_range_m": self.altitude_range_m,
+            "top_tension_min_n": self.top_tension_min_n,
+            "top_tension_max_n": self.top_tension_max_n,
+            "max_segment_tension_n": self.max_segment_tension_n,
+            "first_harmonic_cos_sin_m": h.tolist(),
+            "residual": self.residual,
+            "iterations": self.iterations,
+            "period_maps": self.period_maps,
+            "wall_s": self.wall_s,
+            "method": self.method,
+            "converged": self.converged,
+            "substep_s": self.substep_s,
+            "floquet": None if self.floquet is None else self.floquet.as_dict(),
+            **self.extra,
+        }
+
+
+# ----------------------------------------------------------------------------------------------
+# starting states
+
+
+def with_masses(model: CableModel, n: int) -> CableModel:
+    """The same cable, drogue, wind and options as ``model`` with ``n`` lumped masses."""
+    return CableModel.from_specs(
+        replace(model.cable, n_masses=int(n)), model.drogue, model.wind_enu_m_s,
+        wind_shear_exponent=model.wind_shear_exponent, wind_ref_altitude_m=model.wind_ref_altitude_m,
+        ground_z_m=None if math.isnan(model.ground_z_m) else model.ground_z_m, aero=model.aero,
+        drag_law=model.drag_law, cn_const=model.cn_const, ct_const=model.ct_const,
+        rho_const_kg_m3=None if math.isnan(model.rho_const_kg_m3) else model.rho_const_kg_m3,
+    )
+
+
+def calm_start(model: CableModel, path: TowPath) -> np.ndarray:
+    """The calm equilibrium for the path's radius and rate, placed on the path at t = 0 (6n,).
+
+    The equilibrium is solved in still air (same cable, drogue and drag law as ``model``) with
+    the drogue altitude chosen so that its tow point is at the path's altitude (two solves);
+    velocities are the rigid rotation plus the path's drift.
+    """
+    opts = dict(drag_law=model.drag_law, cn_const=model.cn_const, ct_const=model.ct_const,
+                rho_const_kg_m3=None if math.isnan(model.rho_const_kg_m3) else model.rho_const_kg_m3)
+    aero = model.aero
+    eq = solve_equilibrium(model.cable, model.drogue, path.radius_m, path.omega_rad_s, 0.0, aero=aero, **opts)
+    zd = path.altitude_m - eq.towpoint_altitude_m
+    if abs(zd) > 1e-3:
+        eq = solve_equilibrium(model.cable, model.drogue, path.radius_m, path.omega_rad_s,
+                               max(-500.0, min(zd, 19000.0)), aero=aero, **opts)
+    p0, _, _ = path.state(0.0)
+    pos, vel = eq.placed_at(p0, (path.centre_east_m, path.centre_north_m), path.direction)
+    vel = vel + path.drift_m_s[None, :]
+    return np.concatenate([pos.ravel(), vel.ravel()])
+
+
+def prolong(x_coarse: np.ndarray, model: CableModel, path: TowPath) -> np.ndarray:
+    """Carry a state of n_c masses over to ``model``'s n masses (same cable), at t = 0 of ``path``.
+
+    Node k of n sits at the unstrained arc length s = k L / n from the drogue, the tow point at
+    s = L. Velocities are cubic splines in s. Positions keep the axial strain: the tension
+    profile of the coarse state (Hooke, at the coarse segment midpoints) is interpolated
+    linearly to the fine segments, each fine segment gets the length L_s (1 + T / EA) along the
+    chord of the cubic-spline curve through the coarse nodes, and the chain is built down from
+    the tow point. (Interpolating positions alone would stretch the fine segments near the
+    strongly curved top by centimetres, i.e. by kilonewtons: the axial stiffness EA / L_s is
+    of order 1e4 N/m.)
+    """
+    n = model.n
+    nc = x_coarse.size // 6
+    pc = x_coarse[: 3 * nc].reshape(nc, 3)
+    vc = x_coarse[3 * nc :].reshape(nc, 3)
+    p0, v0, _ = path.state(0.0)
+    sc = np.arange(nc + 1) / nc
+    sf = np.arange(n + 1) / n
+    chain_c = np.vstack([pc, p0])
+    curve = CubicSpline(sc, chain_c, axis=0)(sf)
+    vf = CubicSpline(sc, np.vstack([vc, v0]), axis=0)(sf[:-1])
+    ea = model.cable.ea_n
+    lc = np.linalg.norm(np.diff(chain_c, axis=0), axis=1)
+    ten_c = np.maximum(ea * (lc * nc / model.cable.length_m - 1.0), 0.0)
+    ten_f = np.interp(0.5 * (sf[1:] + sf[:-1]), 0.5 * (sc[1:] + sc[:-1]), ten_c)
+    chord = np.diff(curve, axis=0)
+    clen = np.linalg.norm(chord, axis=1)
+    length = np.where(ten_f > 0.0, model.cable.segment_length_m * (1.0 + ten_f / ea), clen)
+    seg = chord / clen[:, None] * length[:, None]
+    pf = np.asarray(p0, float)[None, :] - np.cumsum(seg[::-1], axis=0)[::-1]
+    return np.concatenate([pf.ravel(), vf.ravel()])
+
+
+# ----------------------------------------------------------------------------------------------
+# solvers
+
+
+def _gmres(matvec, b, rtol, restart, maxiter):
+    size = b.size
+    op = spla.LinearOperator((size, size), matvec=matvec, dtype=float)
+    info = {"its": 0}
+
+    def cb(_):
+        info["its"] += 1
+
+    try:
+        sol, code = spla.gmres(op, b, rtol=rtol, atol=0.0, restart=restart, maxiter=maxiter, callback=cb, callback_type="pr_norm")
+    except TypeError:  # scipy < 1.12
+        sol, code = spla.gmres(op, b, tol=rtol, atol=0.0, restart=restart, maxiter=maxiter, callback=cb, callback_type="pr_norm")
+    return sol, code, info["its"]
+
+
+def newton_krylov(pm: PeriodMap, x0: np.ndarray, *, tol: float = 1e-8, max_newton: int = 12,
+                  restart: int = 40, max_restarts: int = 3, fd_eps: float = FD_EPS, log=None):
+    """Newton-GMRES shooting on G(x) = P(x) - S - x = 0 (module docstring, Eq. 1).
+
+    Returns (x, |G|_inf scaled, Newton iterations, P(x), history of (iteration, residual,
+    GMRES iterations, period maps so far)).
+    """
+    D = pm.scale
+    x = np.asarray(x0, float).copy()
+    px = pm.run(x)
+    g = px - pm.shift - x
+    res = pm.scaled_norm(g)
+    history = [(0, res, 0, pm.calls)]
+    res_prev = None
+    it = 0
+    while res > tol and it < max_newton:
+        it += 1
+        z = x / D
+        gz = g / D
+        pz = px / D
+        eps = fd_eps
+
+        def matvec(v, z=z, pz=pz, eps=eps):
+            v = np.asarray(v, float).ravel()
+            nv = float(np.linalg.norm(v))
+            if nv == 0.0:
+                return np.zeros_like(v)
+            e = eps / nv
+            return (pm.run(D * (z + e * v)) / D - pz) / e - v
+
+        gn = float(np.linalg.norm(gz))
+        eta = 0.1 if res_prev is None else min(0.1, max(0.5 * (res / res_prev) ** 2, 1e-4))
+        eta = max(eta, 0.1 * tol * math.sqrt(gz.size) / max(gn, 1e-300))
+        dz, _code, its = _gmres(matvec, -gz, min(eta, 0.5), restart, max_restarts)
+        lam = 1.0
+        accepted = False
+        for _ in range(6):
+            xt = x + lam * D * dz
+            try:
+                pt = pm.run(xt)
+            except SimulationError:
+                lam *= 0.5
+                continue
+            gt = pt - pm.shift - xt
+            rt = pm.scaled_norm(gt)
+            mt = float(np.linalg.norm(gt / D))
+            if mt < (1.0 - 1e-4 * lam) * gn or rt < tol:
+                accepted = True
+                break
+            lam *= 0.5
+        if not accepted:
+            history.append((it, res, its, pm.calls))
+            if log:
+                log(f"  newton {it}: line search failed (|G| {res:.3e}, GMRES {its})")
+            break
+        res_prev = res
+        x, px, g, res = xt, pt, gt, rt
+        history.append((it, res, its, pm.calls))
+        if log:
+            log(f"  newton {it}: |G| = {res:.3e} (GMRES {its}, step {lam:g}, period maps {pm.calls})")
+    return x, res, it, px, tuple(history)
+
+
+def newton_dense(pm: PeriodMap, x0: np.ndarray, *, tol: float = 1e-8, max_newton: int = 12, fd_eps: float = FD_EPS, log=None):
+    """Newton shooting with the full monodromy matrix by forward differences (6n period maps per
+    iteration; for small n and as a cross-check). Same return as ``newton_krylov``."""
+    D = pm.scale
+    x = np.asarray(x0, float).copy()
+    px = pm.run(x)
+    g = px - pm.shift - x
+    res = pm.scaled_norm(g)
+    history = [(0, res, 0, pm.calls)]
+    it = 0
+    while res > tol and it < max_newton:
+        it += 1
+        z = x / D
+        pz = px / D
+        eps = fd_eps
+        m = np.empty((z.size, z.size))
+        for j in range(z.size):
+            zj = z.copy()
+            zj[j] += eps
+            m[:, j] = (pm.run(D * zj) / D - pz) / eps
+        dz = np.linalg.solve(m - np.eye(z.size), -g / D)
+        lam, accepted = 1.0, False
+        for _ in range(6):
+            xt = x + lam * D * dz
+            try:
+                pt = pm.run(xt)
+            except SimulationError:
+                lam *= 0.5
+                continue
+            gt = pt - pm.shift - xt
+            rt = pm.scaled_norm(gt)
+            if np.linalg.norm(gt / D) < (1.0 - 1e-4 * lam) * np.linalg.norm(g / D) or rt < tol:
+                accepted = True
+                break
+            lam *= 0.5
+        if not accepted:
+            break
+        x, px, g, res = xt, pt, gt, rt
+        history.append((it, res, z.size, pm.calls))
+        if log:
+            log(f"  dense newton {it}: |G| = {res:.3e} (period maps {pm.calls})")
+    return x, res, it, px, tuple(history)
+
+
+def picard(pm: PeriodMap, x0: np.ndarray, *, tol: float = 1e-8, max_periods: int = 400, log=None):
+    """Plain long integration: x_{k+1} = P(x_k) - S until |G|_inf (scaled) <= tol.
+
+    Converges at the rate of the largest Floquet multiplier per period. Same return as
+    ``newton_krylov`` (iterations = periods).
+    """
+    x = np.asarray(x0, float).copy()
+    px = pm.run(x)
+    g = px - pm.shift - x
+    res = pm.scaled_norm(g)
+    history = [(0, res, 0, pm.calls)]
+    k = 0
+    while res > tol and k < max_periods:
+        k += 1
+        x = px - pm.shift
+        px = pm.run(x)
+        g = px - pm.shift - x
+        res = pm.scaled_norm(g)
+        if k % 10 == 0:
+            history.append((k, res, 0, pm.calls))
+            if log:
+                log(f"  picard {k}: |G| = {res:.3e}")
+    history.append((k, res, 0, pm.calls))
+    return x, res, k, px, tuple(history)
+
+
+def restrain(x_new: np.ndarray, x_ref: np.ndarray, tow_m) -> np.ndarray:
+    """``x_new`` with its segment lengths replaced by those of ``x_ref`` (both (6n,), SI).
+
+    The chain is rebuilt from the tow point ``tow_m`` down along the segment directions of
+    ``x_new`` with the stretched lengths of ``x_ref`` (an integrated state), so an extrapolated
+    iterate keeps a physical tension profile: the axial stiffness EA / L_s (~1e4 N/m at n = 200)
+    turns millimetre length errors into tens of newtons and violent axial waves. Velocities
+    are kept.
+    """
+    n = x_new.size // 6
+    tow = np.asarray(tow_m, float)[None, :]
+    pn = np.vstack([x_new[: 3 * n].reshape(n, 3), tow])
+    pr = np.vstack([x_ref[: 3 * n].reshape(n, 3), tow])
+    d = np.diff(pn, axis=0)
+    u = d / np.linalg.norm(d, axis=1)[:, None]
+    seg = u * np.linalg.norm(np.diff(pr, axis=0), axis=1)[:, None]
+    pos = tow - np.cumsum(seg[::-1], axis=0)[::-1]
+    out = np.asarray(x_new, float).copy()
+    out[: 3 * n] = pos.ravel()
+    return out
+
+
+def anderson(pm: PeriodMap, x0: np.ndarray, *, tol: float = 1e-8, max_periods: int = 400, memory: int = 8,
+             project: bool = True, log=None):
+    """Anderson-accelerated long integration (type II, mixing 1) on Q(x) = P(x) - S.
+
+    In scaled variables: with g_k = Q(x_k) - x_k and the last ``memory`` differences
+    dG = [g_{j+1} - g_j], dX = [x_{j+1} - x_j], gamma = argmin |g_k - dG gamma|_2 and
+    x_{k+1} = x_k + g_k - (dX + dG) gamma. The secant information comes from differences of
+    whole iterates (far larger than the kinks of P where segments go slack), so, unlike
+    difference quotients at 1e-6, it is not thrown off by them. The history is cleared when
+    |g| grows tenfold or a period diverges (then a plain step from the last good iterate).
+    Same return as ``newton_krylov`` (iterations = periods).
+    """
+    D = pm.scale
+    x = np.asarray(x0, float) / D
+    q = pm.run(x * D)
+    g = (q - pm.shift) / D - x
+    res = float(np.max(np.abs(g)))
+    best = (res, x.copy(), q.copy())
+    history = [(0, res, 0, pm.calls)]
+    dxs, dgs = [], []
+    k = 0
+    while res > tol and k < max_periods:
+        k += 1
+        if dgs:
+            dG = np.stack(dgs, axis=1)
+            dX = np.stack(dxs, axis=1)
+            gamma, *_ = np.linalg.lstsq(dG, g, rcond=None)
+            xn = x + g - (dX + dG) @ gamma
+            if project:
+                xn = restrain(xn * D, q - pm.shift, pm.tow_p[0]) / D
+        else:
+            xn = x + g
+        try:
+            qn = pm.run(xn * D)
+        except SimulationError:
+            dxs.clear()
+            dgs.clear()
+            x = best[1] + ((best[2] - pm.shift) / D - best[1])
+            q = pm.run(x * D)
+            g = (q - pm.shift) / D - x
+            res = float(np.max(np.abs(g)))
+            continue
+        gn = (qn - pm.shift) / D - xn
+        rn = float(np.max(np.abs(gn)))
+        if rn > 10.0 * best[0]:
+            dxs.clear()
+            dgs.clear()
+        else:
+            dxs.append(xn - x)
+            dgs.append(gn - g)
+            if len(dxs) > memory:
+                dxs.pop(0)
+                dgs.pop(0)
+        x, q, g, res = xn, qn, gn, rn
+        if res < best[0]:
+            best = (res, x.copy(), q.copy())
+        history.append((k, res, len(dxs), pm.calls))
+        if log and (k % 5 == 0 or res <= tol):
+            log(f"  anderson {k}: |G| = {res:.3e}")
+    res, x, q = best
+    return x * D, res, k, q, tuple(history)
+
+
+def floquet_multipliers(pm: PeriodMap, x: np.ndarray, px: np.ndarray | None = None, *, k: int = 6,
+                        tol: float = 1e-6, ncv: int | None = None) -> FloquetResult:
+    """The ``k`` Floquet multipliers of largest modulus at the periodic state ``x`` (Arnoldi).
+
+    ARPACK (``eigs``, which="LM") on the scaled monodromy D^-1 M D (same eigenvalues), applied
+    by forward differences of the period map; ``px`` = P(x) saves one period integration.
+    """
+    t0 = time.perf_counter()
+    D = pm.scale
+    z = x / D
+    pz = (pm.run(x) if px is None else px) / D
+    eps = FD_EPS
+    count = {"n": 0}
+
+    def matvec(v):
+        v = np.real(np.asarray(v)).ravel()
+        nv = float(np.linalg.norm(v))
+        count["n"] += 1
+        if nv == 0.0:
+            return np.zeros_like(v)
+        e = eps / nv
+        return (pm.run(D * (z + e * v)) / D - pz) / e
+
+    size = z.size
+    k = min(k, size - 2)
+    op = spla.LinearOperator((size, size), matvec=matvec, dtype=float)
+    ncv = min(size, max(2 * k + 8, 20) if ncv is None else ncv)
+    rng = np.random.default_rng(0)
+    vals = spla.eigs(op, k=k, which="LM", tol=tol, ncv=ncv, maxiter=50, v0=rng.standard_normal(size), return_eigenvectors=False)
+    vals = vals[np.argsort(-np.abs(vals))]
+    expo = np.log(vals.astype(complex)) / (2.0 * math.pi)
+    return FloquetResult(vals, expo, count["n"], time.perf_counter() - t0)
+
+
+def _record(pm: PeriodMap, x: np.ndarray):
+    """Integrate the recorded period from x; returns (towpoint (m+1,3), pos, vel, tensions)."""
+    _, rp, rv = pm.run(x, record=True)
+    ten = np.array([segment_tensions(pm.model, rp[i], pm.tow_p[i]) for i in range(rp.shape[0])])
+    return pm.tow_p.copy(), rp, rv, ten
+
+
+METHODS = ("newton-krylov", "newton-dense", "picard", "anderson")
+"""Solvers of ``solve_periodic``."""
+
+
+def solve_periodic(
+    model: CableModel,
+    path: TowPath,
+    *,
+    method: str = "anderson",
+    x0: np.ndarray | None = None,
+    coarse_n: tuple = (),
+    pre_periods: int = 300,
+    pre_tol: float = 2.0,
+    tol: float = 1e-8,
+    samples: int = 180,
+    floquet: int = 6,
+    floquet_tol: float = 1e-6,
+    substep_max_s: float | None = None,
+    max_newton: int = 12,
+    max_periods: int = 400,
+    log=None,
+) -> PeriodicState:
+    """The periodic state of ``model`` (cable, drogue, wind) behind ``path``; see the module docstring.
+
+    ``method``: "newton-krylov" (default), "newton-dense" (full monodromy, small n only) or
+    "picard" (plain long integration). ``x0``: a starting state (6n,), SI; default the calm
+    equilibrium on the path plus up to ``pre_periods`` periods of plain integration (until
+    |G| <= ``pre_tol``, scaled), solved first on the ``coarse_n``
+    levels ("auto": (20,) for n > 40, none otherwise; () for none). ``samples`` caller steps per
+    period (the recorded samples). ``floquet``: number of leading multipliers (0: none).
+    ``substep_max_s`` caps the integrator's substep. Raises SolverError when the solve does not
+    reach ``tol`` and SimulationError when a period diverges.
+    """
+    if method not in METHODS:
+        raise ValueError(f"method = {method!r} must be one of {', '.join(METHODS)}")
+    check_range("tol", tol, 0, 1e-2, lo_open=True)
+    samples = check_int("samples", samples, 8, 100000)
+    pre_periods = check_int("pre_periods", pre_periods, 0, 10000)
+    floquet = check_int("floquet", floquet, 0, 100)
+    wall0 = time.perf_counter()
+    n = model.n
+    if coarse_n == "auto":
+        coarse_n = (20,) if (n > 40 and x0 is None) else ()
+    levels = [int(c) for c in coarse_n if int(c) < n] + [n]
+    maps = 0
+    history = []
+    x = None
+    iterations = 0
+    for li, nl in enumerate(levels):
+        if nl == n:
+            ml = model
+        else:
+            ml = with_masses(model, nl)
+        pm = PeriodMap(ml, path, steps=samples, substep_max_s=substep_max_s)
+        if x is None:
+            x = calm_start(ml, path) if (x0 is None or nl != n) else np.asarray(x0, float).copy()
+            if x0 is None or nl != n:
+                for _ in range(pre_periods):
+                    px = pm.run(x)
+                    if pm.scaled_norm(px - pm.shift - x) <= pre_tol:
+                        break
+                    x = px - pm.shift
+                if log:
+                    log(f" level n={nl}: {pm.calls} periods of plain integration from the calm start")
+        else:
+            x = prolong(x, ml, path)
+        if method == "picard":
+            x, res, its, px, hist = picard(pm, x, tol=tol, max_periods=max_periods, log=log)
+        elif method == "anderson":
+            x, res, its, px, hist = anderson(pm, x, tol=tol, max_periods=max_periods, log=log)
+        elif method == "newton-dense":
+            x, res, its, px, hist = newton_dense(pm, x, tol=tol, max_newton=max_newton, log=log)
+        else:
+            x, res, its, px, hist = newton_krylov(pm, x, tol=tol, max_newton=max_newton, log=log)
+        maps += pm.calls
+        history.append({"n": nl, "iterations": its, "residual": res, "period_maps": pm.calls,
+                        "substep_s": pm.substep_s, "trace": hist})
+        if nl == n:
+            iterations = its
+        if log:
+            log(f" level n={nl}: |G| = {res:.3e} after {its} iterations, {pm.calls} period maps")
+    converged = res <= tol
+    if not converged:
+        raise SolverError(f"periodic state not found: |G| = {res:.3e} > tol {tol:g} after {iterations} "
+                          f"iterations ({method}, n = {n}, {maps} period maps)")
+    calls_before = pm.calls
+    tow, rp, rv, ten = _record(pm, x)
+    fl = None
+    if floquet:
+        fl = floquet_multipliers(pm, x, px, k=floquet, tol=floquet_tol)
+    maps += pm.calls - calls_before
+    return PeriodicState(
+        path=path, model=model, x0=x, t_s=pm.t_s.copy(), towpoint_enu_m=tow, nodes_enu_m=rp,
+        velocities_enu_m_s=rv, tensions_n=ten, residual=res, iterations=iterations, period_maps=maps,
+        wall_s=time.perf_counter() - wall0, method=method, converged=converged, substep_s=pm.substep_s,
+        history=tuple(history), floquet=fl,
+    )
+
+
+def periodic_tow(cable: CableSpec, drogue: DrogueSpec, path: TowPath, wind_enu_m_s=(0.0, 0.0, 0.0), **options) -> PeriodicState:
+    """Convenience: ``solve_periodic`` for a cable and drogue from specs in a wind.
+
+    ``options`` go to ``CableModel.from_specs`` (``wind_shear_exponent``, ``wind_ref_altitude_m``,
+    ``ground_z_m``, ``drag_law`` ...) or to ``solve_periodic`` (all its keyword arguments).
+    """
+    model_keys = {"wind_shear_exponent", "wind_ref_altitude_m", "ground_z_m", "aero", "drag_law", "cn_const", "ct_const", "rho_const_kg_m3"}
+    mopts = {k: options.pop(k) for k in list(options) if k in model_keys}
+    model = CableModel.from_specs(cable, drogue, wind_enu_m_s, **mopts)
+    return solve_periodic(model, path, **options)
+
+
+__all__ = [
+    "METHODS",
+    "FloquetResult",
+    "PeriodMap",
+    "PeriodicState",
+    "anderson",
+    "calm_start",
+    "floquet_multipliers",
+    "newton_dense",
+    "newton_krylov",
+    "periodic_tow",
+    "picard",
+    "prolong",
+    "restrain",
+    "solve_periodic",
+    "with_masses",
+]
