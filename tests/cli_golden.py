@@ -9,6 +9,8 @@ The reference files in ``tests/data/cli_golden/`` were written by ``python tests
 on commit 24b464d, before the move of ``simulate``'s orchestration into
 ``flighttow.flight.mission``: they are the old code's output, so the test that compares against
 them checks the new code against an independent implementation (the old one), not against itself.
+The two wind cases carry ``--no-compensation`` (added with station keeping, issue 10: without it
+a wind flight now flies the compensated path; with it, what the old code flew).
 """
 
 from __future__ import annotations
@@ -28,9 +30,10 @@ CASES = {
     "light_nocable": ["--aircraft", "light", "--duration", "40", "--no-cable"],
     "light_straight": ["--aircraft", "light", "--duration", "40", "--start", "straight", "--transition-after", "10"],
     "light_kick": ["--aircraft", "light", "--duration", "60", "--kick", "10"],
-    "light_wind": ["--aircraft", "light", "--duration", "40", "--wind-speed", "5", "--wind-from-deg", "270"],
+    "light_wind": ["--aircraft", "light", "--duration", "40", "--wind-speed", "5", "--wind-from-deg", "270",
+                   "--no-compensation"],
     "orion_turbulence": ["--aircraft", "orion", "--duration", "40", "--turbulence", "--wind-speed", "3",
-                         "--wind-shear-exponent", "0.14"],
+                         "--wind-shear-exponent", "0.14", "--no-compensation"],
 }
 
 LOG = Path(__file__).resolve().parents[2] / "shared" / "data" / "ardupilot-sitl-quadplane-loiter.tlog"

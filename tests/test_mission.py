@@ -25,9 +25,10 @@ REL = 1e-7
 
 
 def _close(a, b, path="") -> list[str]:
-    """Differences between two JSON values (numbers to REL relative)."""
+    """Differences between a new JSON value ``a`` and its reference ``b`` (numbers to REL relative;
+    keys added since the reference are allowed: the contract is "add freely")."""
     if isinstance(a, dict) and isinstance(b, dict):
-        bad = [f"{path}: keys {sorted(set(a) ^ set(b))}"] if set(a) != set(b) else []
+        bad = [f"{path}: keys missing {sorted(set(b) - set(a))}"] if set(b) - set(a) else []
         for k in set(a) & set(b):
             bad += _close(a[k], b[k], f"{path}.{k}")
         return bad

@@ -63,6 +63,8 @@ def mission_from_args(args):
         transition_after_s=args.transition_after, wind_speed_m_s=args.wind_speed, wind_from_deg=args.wind_from_deg,
         wind_shear_exponent=args.wind_shear_exponent, wind_ref_altitude_m=args.wind_ref_altitude,
         turbulence=args.turbulence, turbulence_severity=args.turbulence_severity, turbulence_seed=args.turbulence_seed,
+        compensation=not args.no_compensation, drogue_gps_rate_hz=args.drogue_gps_rate, drogue_gps_noise_m=args.drogue_gps_noise,
+        drogue_gps_delay_s=args.drogue_gps_delay, drogue_gps_seed=args.drogue_gps_seed, keeper_gain=args.keeper_gain,
         length_m=args.length, diameter_mm=args.diameter_mm, masses=args.masses, material=args.material,
         drogue_mass_kg=args.drogue_mass, drogue_cda_m2=args.drogue_cda, drogue_altitude_m=args.drogue_altitude,
         out_dir=args.out, records=RecordOptions.from_args(args),
@@ -73,7 +75,13 @@ def run(args) -> dict:
     """Build the mission from the options, fly it (``flighttow.flight.mission.fly_mission``), return its JSON."""
     from ..flight.mission import fly_mission
 
-    return fly_mission(mission_from_args(args)).as_dict()
+    import sys
+
+    def log(line):
+        """Pre-flight design progress on stderr."""
+        print(f"flighttow simulate: {line}", file=sys.stderr)
+
+    return fly_mission(mission_from_args(args), log=log).as_dict()
 
 
 def _wind_lines(res: dict) -> list[str]:
@@ -144,6 +152,22 @@ def _start_lines(res: dict) -> list[str]:
     return lines
 
 
+def _station_lines(res: dict) -> list[str]:
+    """Table lines of station keeping: the flown periodic state against the periodic solution."""
+    sk = res.get("station_keeping")
+    if not sk:
+        return []
+    p = sk["path"]
+    lines = [f"  station keeping: path centre ({p['centre_east_m']:.1f}, {p['centre_north_m']:.1f}) m, tow point altitude "
+             f"{p['altitude_m']:.1f} m, period {sk['periodic']['period_s']:.2f} s (designed in {sk['design_s']:.1f} s); "
+             f"outer loop {sk['keeper']['corrections']} corrections, final centre ({sk['keeper']['final_centre_en_m'][0]:.1f}, "
+             f"{sk['keeper']['final_centre_en_m'][1]:.1f}) m, altitude {sk['keeper']['final_altitude_m']:.1f} m",
+             f"  {'periodic state':<28} {'flown':>12} {'periodic':>12}"]
+    for k, v in sk["rows"].items():
+        lines.append(f"  {k:<28} {v['flown']:>12.4g} {v['predicted']:>12.4g}")
+    return lines
+
+
 def table(res: dict) -> str:
     """Readable validation table: flown vs predicted."""
     c = res["commanded"]
@@ -174,7 +198,7 @@ def table(res: dict) -> str:
             dv = v["flown"] - v["predicted"]
             diff = f"{dv:+.3g}" if k.endswith("_deg") or k.endswith("altitude_m") or v["predicted"] == 0 else f"{100 * dv / v['predicted']:+.2f} %"
         lines.append(f"  {k:<18} {f:>14} {p:>14} {diff:>12}")
-    lines += _wind_lines(res) + _drogue_lines(res) + _kick_lines(res) + _start_lines(res)
+    lines += _wind_lines(res) + _drogue_lines(res) + _station_lines(res) + _kick_lines(res) + _start_lines(res)
     d = res["deviations"]
     lines.append(f"  largest deviations: radius {d['radius_min_m']:.2f}..{d['radius_max_m']:.2f} m, "
                  f"altitude {d['altitude_max_m']:.2f} m, airspeed {d['airspeed_max_m_s']:.3f} m/s")
@@ -227,6 +251,15 @@ def register(sub):
     w.add_argument("--turbulence", action="store_true", help="JSBSim's MIL-F-8785C (Dryden) turbulence on the aircraft")
     w.add_argument("--turbulence-severity", default="light", metavar="LEVEL", help="light, moderate or severe")
     w.add_argument("--turbulence-seed", type=int, default=1, metavar="N", help="JSBSim's random seed for the turbulence")
+    k = p.add_argument_group("station keeping in a steady wind (with the cable and --start orbit)")
+    k.add_argument("--no-compensation", action="store_true",
+                   help="fly the circle centred on the target instead of the path that holds the drogue over it")
+    k.add_argument("--drogue-gps-rate", type=float, default=2.0, metavar="HZ", help="drogue GPS fix rate for the outer loop")
+    k.add_argument("--drogue-gps-noise", type=float, default=2.0, metavar="M", help="drogue GPS noise, 1 sigma per axis, m")
+    k.add_argument("--drogue-gps-delay", type=float, default=0.2, metavar="S", help="drogue GPS latency, s")
+    k.add_argument("--drogue-gps-seed", type=int, default=1, metavar="N", help="seed of the drogue GPS noise")
+    k.add_argument("--keeper-gain", type=float, default=0.3, metavar="K",
+                   help="outer-loop gain: fraction of the orbit's mean drogue error removed per orbit (0 holds the designed path)")
     add_cable_options(p, diameter_default=None)
     from ..records import add_record_options
 

@@ -239,3 +239,40 @@ class StraightCableTow(CableTow):
             self.peak_tension_t_s = float(t0 + dt)
             self.peak_tension_segment = k
         return force
+
+
+class PeriodicCableTow(CableTow):
+    """The cable behind the aircraft started on a periodic state in wind (``flighttow.periodic``).
+
+    ``state`` is a ``PeriodicState`` whose path starts where the flight does (azimuth 0, east of
+    the centre): the cable starts at its t = 0 sample (positions and velocities of every node),
+    translated at the first exchange by the small difference between the path's tow point and
+    the real one (the lever arm's few metres), with the force its top segment exerts then. Wind,
+    ground, breaking, node history as ``CableTow``.
+    """
+
+    def __init__(self, state, centre_enu_m=(0.0, 0.0), direction: int = 1, *, wind_enu_m_s=(0.0, 0.0, 0.0),
+                 wind_shear_exponent: float = 0.0, wind_ref_altitude_m: float = 10.0, ground: bool = False,
+                 stop_at_breaking: bool = True, node_rate_hz: float = 1.0):
+        self.eq = None
+        self.pstate = state
+        pos = np.array(state.nodes_enu_m[0], dtype=float)
+        vel = np.array(state.velocities_enu_m_s[0], dtype=float)
+        self._tow0 = np.array(state.towpoint_enu_m[0], dtype=float)
+        top = self._tow0 - pos[-1]
+        force = -float(state.tensions_n[0, -1]) * top / np.linalg.norm(top)  # the top segment pulls the aircraft back
+        self._init_load(
+            state.model, pos, vel, force, np.array([centre_enu_m[0], centre_enu_m[1], 0.0]), 1 if direction >= 0 else -1,
+            wind_enu_m_s=wind_enu_m_s, wind_shear_exponent=wind_shear_exponent, wind_ref_altitude_m=wind_ref_altitude_m,
+            ground=ground, stop_at_breaking=stop_at_breaking, node_rate_hz=node_rate_hz, kick_time_s=None, kick_m=0.0,
+        )
+
+    def step(self, t0, dt, p0_enu, v0_enu, p1_enu, v1_enu):
+        """As ``CableTow.step``; the first call moves the periodic state's top end onto the tow point."""
+        if not self._placed:
+            self.integ.pos[:] += np.asarray(p0_enu, dtype=float) - self._tow0
+            self._placed = True
+            self.t_nodes_s.clear()
+            self.nodes_enu_m.clear()
+            self._snapshot(t0)
+        return super().step(t0, dt, p0_enu, v0_enu, p1_enu, v1_enu)

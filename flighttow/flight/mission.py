@@ -58,6 +58,13 @@ class Mission:
     0 m/s). ``kick_m``: drogue displacement at ``kick_time_s`` (default two orbits, at most
     30 % of the run). ``out_dir``: where flight.npz and the plots go (default
     ``simulate-<aircraft>``); ``records``: rrd/tlog/MAVLink outputs; ``plots``: write figures.
+
+    Station keeping (a steady wind above 0 m/s with the cable and the orbit start; ``compensation``
+    False flies the centred circle instead): the path is moved upwind and in altitude until the
+    periodic drogue mean sits over the target (the origin, at ``drogue_altitude_m``), the flight
+    starts on that periodic state, and an outer loop on a drogue GPS (``drogue_gps_*``: rate Hz,
+    1-sigma noise m, delay s, seed) trims the centre and altitude once per orbit with
+    ``keeper_gain``.
     """
 
     aircraft: str
@@ -81,6 +88,12 @@ class Mission:
     turbulence: bool = False
     turbulence_severity: str = "light"
     turbulence_seed: int = 1
+    compensation: bool = True
+    drogue_gps_rate_hz: float = 2.0
+    drogue_gps_noise_m: float = 2.0
+    drogue_gps_delay_s: float = 0.2
+    drogue_gps_seed: int = 1
+    keeper_gain: float = 0.3
     length_m: float = 3000.0
     diameter_mm: float | None = None
     masses: int = 200
@@ -133,6 +146,13 @@ class Mission:
             check_range("transition-after", self.transition_after_s, 0.0, self.duration_s, unit="s")
         if self.cable and self.kick_m and self.kick_time_s is not None:
             object.__setattr__(self, "kick_time_s", check_range("kick-time", self.kick_time_s, 0.0, self.duration_s, unit="s"))
+        if self.station_keeping:
+            if self.kick_m:
+                raise ValueError("kick: --kick in wind needs --no-compensation (the kick is fitted against the calm modes)")
+            from .station_keeper import DrogueGPS
+
+            DrogueGPS(self.drogue_gps_rate_hz, self.drogue_gps_noise_m, self.drogue_gps_delay_s, self.drogue_gps_seed)
+            check_range("keeper-gain", self.keeper_gain, 0.0, 1.0)
         if not isinstance(self.records, RecordOptions):
             raise ValueError(f"records = {self.records!r} must be a flighttow.records.RecordOptions")
 
@@ -169,6 +189,11 @@ class Mission:
         return wind_from(self.wind_speed_m_s or 0.0, self.wind_from_deg or 0.0)
 
     @property
+    def station_keeping(self) -> bool:
+        """True when the flight holds the drogue over its target in a steady wind (see the class docstring)."""
+        return bool(self.compensation and self.cable and self.start == "orbit" and (self.wind_speed_m_s or 0.0) > 0.0)
+
+    @property
     def output_dir(self) -> Path:
         """Folder of flight.npz and the plots."""
         return Path(self.out_dir) if self.out_dir else Path(f"simulate-{self.aircraft_spec.name}")
@@ -200,6 +225,8 @@ class MissionResult:
     wind: dict | None = None
     kick: dict | None = None
     start: dict | None = None
+    station_keeping: dict | None = None
+    compensation: object = None
     files: dict = field(default_factory=dict)
     records: dict = field(default_factory=dict)
     wall_s: float = 0.0
@@ -215,7 +242,7 @@ class MissionResult:
     def as_dict(self) -> dict:
         """The JSON object of ``flighttow simulate --json``."""
         out = {}
-        for key in ("drogue", "wind", "start", "kick"):
+        for key in ("drogue", "wind", "station_keeping", "start", "kick"):
             if getattr(self, key) is not None:
                 out[key] = getattr(self, key)
         duration = self.mission.duration_s
@@ -294,7 +321,7 @@ def _tow_load(m: Mission, setup, eq, steq):
                     kick_time_s=kick_time, kick_m=m.kick_m, **wind), kick_time
 
 
-def _prepare(m: Mission):
+def _prepare(m: Mission, log=None):
     """Everything before the flight: orbit, start state, setup, load (every refusal happens here)."""
     from .autopilot import OrbitCommand
     from .cosim import FlightSetup
@@ -325,8 +352,29 @@ def _prepare(m: Mission):
         setup.transition_after_s = float(m.transition_after_s)
         if m.cable:
             steq = _straight_tow(cable, drogue, cmd)
+    if m.station_keeping:
+        return _station_keeping_plan(m, ac, cable, drogue, orb, eq, tp_offset, setup, log)
     load, kick_time = _tow_load(m, setup, eq, steq)
-    return orb, cable, drogue, eq, steq, setup, load
+    return orb, cable, drogue, eq, steq, setup, load, None, None
+
+
+def _station_keeping_plan(m: Mission, ac, cable, drogue, orb, eq, tp_offset, setup, log):
+    """The compensated orbit, the cable on its periodic state and the outer loop (see ``Mission``)."""
+    from .cable_load import PeriodicCableTow
+    from .orbit_plan import compensated_orbit, validate_orbit
+    from .station_keeper import DrogueGPS, StationKeeper
+
+    target = (0.0, 0.0, float(eq.drogue_altitude_m))
+    cmd, comp = compensated_orbit(ac, cable, drogue, setup.orbit, eq, tp_offset, setup, target, log=log)
+    validate_orbit(ac, cmd.radius_m, cmd.omega_rad_s, cmd.altitude_m)
+    setup.orbit = cmd
+    orb["altitude_m"] = cmd.altitude_m
+    load = PeriodicCableTow(comp.state, cmd.centre_enu_m, cmd.direction, wind_enu_m_s=setup.wind_enu_m_s,
+                            wind_shear_exponent=setup.wind_shear_exponent, wind_ref_altitude_m=setup.wind_ref_altitude_m,
+                            ground=m.ground, node_rate_hz=m.node_rate_hz)
+    gps = DrogueGPS(m.drogue_gps_rate_hz, m.drogue_gps_noise_m, m.drogue_gps_delay_s, m.drogue_gps_seed)
+    keeper = StationKeeper(cmd, lambda: load.drogue_enu_m, target, comp.path.period_s, gain=m.keeper_gain, gps=gps)
+    return orb, cable, drogue, eq, None, setup, load, comp, keeper
 
 
 def _attach_nodes(record, load, with_cable: bool):
@@ -338,7 +386,7 @@ def _attach_nodes(record, load, with_cable: bool):
     return record
 
 
-def _fly(m: Mission, setup, load, progress):
+def _fly(m: Mission, setup, load, progress, schedule=None):
     """Fly, streaming MAVLink live when asked; a failed flight's partial record is written first."""
     from ..errors import SimulationError
     from .cosim import fly
@@ -350,7 +398,7 @@ def _fly(m: Mission, setup, load, progress):
         live = LiveTelemetry(m.records.mavlink, pace=m.records.pace, rate_hz=m.records.telemetry_rate,
                              lat0_deg=setup.lat0_deg, lon0_deg=setup.lon0_deg, load=load)
     try:
-        rec = fly(setup, load, progress=progress, monitor=live)
+        rec = fly(setup, load, progress=progress, monitor=live, schedule=schedule)
     except SimulationError as exc:
         if live is not None:
             live.close()
@@ -377,13 +425,34 @@ def _window_start(m: Mission, rec, setup) -> float:
     return last_whole_orbits(rec.t_s, omega, t_from)
 
 
-def fly_mission(mission: Mission, *, progress=None) -> MissionResult:
+def _station_summary(ac, comp, keeper, setup, res, design_s) -> dict:
+    """The station-keeping block of the result: path, predictions, flown-vs-predicted rows, outer loop."""
+    from .steady import periodic_predictions, station_rows
+
+    pred = periodic_predictions(ac, comp, setup)
+    st = comp.state
+    return {
+        "compensated": True,
+        "target_enu_m": [float(v) for v in comp.target_enu_m],
+        "path": comp.path.as_dict(),
+        "design_s": design_s,
+        "design": comp.history,
+        "periodic": {"residual": st.residual, "method": st.method, "wall_s": st.wall_s, "period_s": comp.path.period_s,
+                     "floquet": None if st.floquet is None else st.floquet.as_dict()},
+        "predicted": pred,
+        "rows": station_rows(res.wind, res.drogue, pred),
+        "keeper": keeper.as_dict(),
+    }
+
+
+def fly_mission(mission: Mission, *, progress=None, log=None) -> MissionResult:
     """Fly ``mission`` and validate what it settled to; returns a ``MissionResult``.
 
     Raises ValueError (naming the option) for an orbit or start the models refuse, before the
     flight; ``flighttow.errors.SimulationError`` when the flight fails (the partial record is
     written to ``out_dir/flight_partial.npz`` first). ``progress``: as ``cosim.fly`` (None: a
-    bar on a terminal's stderr).
+    bar on a terminal's stderr); ``log``: optional callable for progress lines of the pre-flight
+    design (the station-keeping path's periodic solves).
     """
     from ..records import write_records
     from .cosim import steady_values
@@ -391,10 +460,12 @@ def fly_mission(mission: Mission, *, progress=None) -> MissionResult:
 
     m = mission
     ac = m.aircraft_spec
-    orb, cable, drogue, eq, steq, setup, load = _prepare(m)
+    t_pre = time.perf_counter()
+    orb, cable, drogue, eq, steq, setup, load, comp, keeper = _prepare(m, log)
+    design_s = time.perf_counter() - t_pre
     cmd = setup.orbit
     t0 = time.perf_counter()
-    rec, live = _fly(m, setup, load, progress)
+    rec, live = _fly(m, setup, load, progress, keeper)
     wall = time.perf_counter() - t0
     out_dir = m.output_dir
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -411,8 +482,12 @@ def fly_mission(mission: Mission, *, progress=None) -> MissionResult:
     res = MissionResult(m, rec, {}, steady, t_from, {}, start_equilibrium=eq if steq is None else steq)
     target = (m.drogue_altitude_m if m.altitude_m is None else eq.drogue_altitude_m) if m.cable else None
     if m.windy:
-        rows, res.wind, res.drogue = wind_summary(rec, sv, t_from, cmd, setup, m.cable, target)
+        final = cmd if keeper is None else keeper.cmd  # the summary's centre: where the outer loop left the orbit
+        rows, res.wind, res.drogue = wind_summary(rec, sv, t_from, final, setup, m.cable, target)
         steady.update(rows)
+        if comp is not None:
+            res.compensation = comp
+            res.station_keeping = _station_summary(ac, comp, keeper, setup, res, design_s)
     elif m.cable:
         rows, res.drogue, res.equilibrium, res.trim = calm_predictions(ac, rec, sv, t_from, cmd, cable, drogue, eq, target)
         steady.update(rows)

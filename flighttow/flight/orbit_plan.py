@@ -127,3 +127,33 @@ def cable_start(ac: AircraftSpec, cable: CableSpec, drogue: DrogueSpec, radius_m
             eq = solve_equilibrium(cable, drogue, r_tp, omega_rad_s,
                                    z_drogue_m + (altitude_m + off[2]) - eq.towpoint_altitude_m)
     return eq, off
+
+
+def compensated_orbit(ac: AircraftSpec, cable: CableSpec, drogue: DrogueSpec, cmd, eq, tp_offset, setup,
+                      target_enu_m, *, log=None):
+    """The orbit that holds the drogue's mean over ``target_enu_m`` in the flight's steady wind.
+
+    From the calm start (``cmd``: the CG's circle, ``eq``/``tp_offset``: its equilibrium and the
+    tow point's offset): the tow point's ground circle at constant airspeed in the wind at its
+    altitude (``wind_design.airspeed_circle``), moved in centre and altitude until the periodic
+    drogue mean sits on the target (``wind_design.compensate``, periodic states of the flight's
+    own cable model). Returns ``(OrbitCommand for the CG, Compensation)``; the command keeps the
+    radius and airspeed and takes the path's centre and the tow point's altitude minus the lever
+    arm's vertical offset. ValueError when the wind leaves no circle to fly.
+    """
+    from dataclasses import replace
+
+    from ..cable.model import CableModel
+    from ..wind_design import airspeed_circle, compensate
+
+    r_tp = math.hypot(cmd.radius_m + tp_offset[0], tp_offset[1])
+    h_tp = cmd.altitude_m + tp_offset[2]
+    w = setup.wind_at_m_s(h_tp)
+    path0 = airspeed_circle(r_tp, cmd.airspeed_m_s * r_tp / cmd.radius_m, h_tp, w[:2],
+                            centre_en_m=cmd.centre_enu_m, direction=cmd.direction)
+    model = CableModel.from_specs(cable, drogue, setup.wind_enu_m_s, wind_shear_exponent=setup.wind_shear_exponent,
+                                  wind_ref_altitude_m=setup.wind_ref_altitude_m)
+    comp = compensate(model, path0, target_enu_m, log=log)
+    p = comp.path
+    new = replace(cmd, centre_enu_m=(p.centre_east_m, p.centre_north_m), altitude_m=p.altitude_m - float(tp_offset[2]))
+    return new, comp

@@ -115,7 +115,8 @@ def calm_predictions(ac: AircraftSpec, rec, sv: dict, t_from: float, cmd, cable,
     return rows, drogue_summary, eqf, tt
 
 
-def wind_summary(rec, sv: dict, t_from: float, cmd, setup, with_cable: bool, target_altitude_m: float | None = None):
+def wind_summary(rec, sv: dict, t_from: float, cmd, setup, with_cable: bool, target_altitude_m: float | None = None,
+                 target_en_m=(0.0, 0.0)):
     """In wind the orbit is not steady: flown means without predictions, and the excursions.
 
     Returns ``(rows, wind, drogue)``: ``rows`` (bank, roll, alpha, beta, thrust, power, tow
@@ -123,8 +124,9 @@ def wind_summary(rec, sv: dict, t_from: float, cmd, setup, with_cable: bool, tar
     None: no steady state to predict), ``wind`` (the wind; the aircraft's radius, altitude,
     airspeed, ground-speed and bank ranges; the tension range with the cable) and ``drogue``
     (None without the cable): the offset of the drogue's mean position from the orbit centre
-    (and its components down- and cross-wind) and the radius of the circle about that mean that
-    contains its path.
+    (and its components down- and cross-wind), the radius of the circle about that mean that
+    contains its path, its drift, and the offset of the mean from the target ground point
+    ``target_en_m`` with the mean altitude and the altitude range.
     """
     sel = rec.t_s >= t_from
     mean = {
@@ -173,6 +175,10 @@ def wind_summary(rec, sv: dict, t_from: float, cmd, setup, with_cable: bool, tar
         "altitude_min_m": float(d[:, 2].min()), "altitude_max_m": float(d[:, 2].max()),
         # least-squares velocity of the drogue over the window: is it still drifting?
         "drift_m_s": [float(np.polyfit(rec.t_s[sel], d[:, i], 1)[0]) for i in range(2)],
+        # the station-keeping figures: against the target ground point (the origin) and altitude
+        "offset_from_target_m": float(np.hypot(*(d[:, :2].mean(axis=0) - np.asarray(target_en_m, dtype=float)))),
+        "altitude_mean_m": float(d[:, 2].mean()),
+        "altitude_range_m": float(d[:, 2].max() - d[:, 2].min()),
     }
     return rows, wind, drogue
 
@@ -216,3 +222,52 @@ def straight_start_summary(rec, load, steq, t_tr: float, steady, cmd) -> dict:
         out["tension_settled_s"] = _settled_from(rec.t_s, np.abs(ten - t_pred) <= 0.03 * t_pred)
         out["drogue_settled_s"] = _settled_from(rec.t_s, np.abs(rd - d_pred) <= max(0.1 * d_pred, 1.0))
     return out
+
+
+def periodic_predictions(ac: AircraftSpec, comp, setup) -> dict:
+    """What the periodic state of the compensated path predicts for the flight (SI, degrees).
+
+    Drogue: mean offset from the target, mean altitude, altitude range, excursion radius (the
+    periodic state's one-period statistics); tow tension range; the wind-axis bank range of the
+    point-mass trim along the path with the periodic pull (``flighttow.path_trim``).
+    """
+    from ..path_trim import trim_along
+
+    st, path = comp.state, comp.path
+    t = st.t_s[:-1]
+    p, v, a = path.sample(t)
+    top = st.nodes_enu_m[:-1, -1, :] - st.towpoint_enu_m[:-1]
+    force = st.tensions_n[:-1, -1, None] * top / np.linalg.norm(top, axis=1)[:, None]
+    wind = np.array([setup.wind_at_m_s(z) for z in p[:, 2]])
+    tr = trim_along(ac, t, p, v, a, wind, force)
+    mean = st.drogue_mean_enu_m
+    return {
+        "offset_from_target_m": comp.offset_from_target_m,
+        "altitude_mean_m": float(mean[2]),
+        "altitude_range_m": float(st.altitude_range_m),
+        "excursion_radius_m": float(st.excursion_radius_m),
+        "tension_min_n": float(st.top_tension_min_n),
+        "tension_max_n": float(st.top_tension_max_n),
+        "bank_min_deg": float(np.degrees(np.min(np.abs(tr.bank_rad)))),
+        "bank_max_deg": float(np.degrees(np.max(np.abs(tr.bank_rad)))),
+        "trim": tr.as_dict(),
+    }
+
+
+STATION_ROWS = (
+    ("drogue_offset_from_target_m", "drogue", "offset_from_target_m", "offset_from_target_m"),
+    ("drogue_altitude_mean_m", "drogue", "altitude_mean_m", "altitude_mean_m"),
+    ("drogue_altitude_range_m", "drogue", "altitude_range_m", "altitude_range_m"),
+    ("drogue_excursion_radius_m", "drogue", "excursion_radius_m", "excursion_radius_m"),
+    ("tension_min_n", "wind", "tension_min_n", "tension_min_n"),
+    ("tension_max_n", "wind", "tension_max_n", "tension_max_n"),
+    ("bank_min_deg", "wind", "bank_min_deg", "bank_min_deg"),
+    ("bank_max_deg", "wind", "bank_max_deg", "bank_max_deg"),
+)
+"""The flown periodic state against the periodic solution: (row, summary, flown key, predicted key)."""
+
+
+def station_rows(wind: dict, drogue: dict, predicted: dict) -> dict:
+    """{row: {flown, predicted}} of the flown periodic state against the periodic solution."""
+    src = {"wind": wind, "drogue": drogue}
+    return {row: {"flown": src[s][kf], "predicted": predicted[kp]} for row, s, kf, kp in STATION_ROWS}
