@@ -95,13 +95,18 @@ from .errors import SimulationError, SolverError
 from .specs import CableSpec, DrogueSpec, check_int, check_range
 from .tow_path import TowPath
 
-FD_EPS = 1e-6
-"""Size of the forward-difference perturbation, |eps v|_2 in scaled units (1e-6 segment lengths).
+FD_EPS = 1e-2
+"""Difference step of the Newton methods' monodromy products, |eps v|_2 in scaled units (0.01 L_s).
 
-Absolute, not relative to |z|: the scaled positions are large (altitude / L_s ~ 200) but the
-period map has kinks (segments going slack and taut again during the period), so a relative
-step of 1e-6 |z| lands in the kinks' range and the difference quotients change by tens of per
-cent with the step; at 1e-6 absolute they agree with 1e-7 to 0.5 % (n = 20, wind 5 m/s)."""
+The period map has kinks (in wind, segments go slack and taut again during the period: at
+n = 20 the periodic state has tensions of 0-8 N along most of the cable at one phase). At
+steps of 1e-5..1e-3 the difference quotients change by tens of per cent with the step and
+GMRES stalls; a step of 1e-2 acts as a secant across the kinks and Newton converges (n = 200,
+5 iterations); near the calm, smooth solution any step from 1e-7 to 1e-2 works."""
+
+FLOQUET_EPS = 1e-6
+"""Difference step of the monodromy products for the Floquet multipliers (scaled 2-norm): small,
+for the local linearisation (at n = 20 in wind, 1e-6 and 1e-7 agree to 0.5 %)."""
 
 _STATUS = {
     1: "the cable state became NaN/inf",
@@ -474,8 +479,11 @@ def _gmres(matvec, b, rtol, restart, maxiter):
 
 
 def newton_krylov(pm: PeriodMap, x0: np.ndarray, *, tol: float = 1e-8, max_newton: int = 12,
-                  restart: int = 40, max_restarts: int = 3, fd_eps: float = FD_EPS, log=None):
+                  restart: int = 40, max_restarts: int = 3, fd_eps: float = FD_EPS, project: bool = True, log=None):
     """Newton-GMRES shooting on G(x) = P(x) - S - x = 0 (module docstring, Eq. 1).
+
+    With ``project`` each trial point keeps the segment lengths of P(x) - S (``restrain``):
+    Newton moves the shape, the stiff axial strain follows the dynamics (a Newton-Picard split).
 
     Returns (x, |G|_inf scaled, Newton iterations, P(x), history of (iteration, residual,
     GMRES iterations, period maps so far)).
@@ -511,6 +519,8 @@ def newton_krylov(pm: PeriodMap, x0: np.ndarray, *, tol: float = 1e-8, max_newto
         accepted = False
         for _ in range(6):
             xt = x + lam * D * dz
+            if project:
+                xt = restrain(xt, px - pm.shift, pm.tow_p[0])
             try:
                 pt = pm.run(xt)
             except SimulationError:
@@ -702,7 +712,7 @@ def floquet_multipliers(pm: PeriodMap, x: np.ndarray, px: np.ndarray | None = No
     D = pm.scale
     z = x / D
     pz = (pm.run(x) if px is None else px) / D
-    eps = FD_EPS
+    eps = FLOQUET_EPS
     count = {"n": 0}
 
     def matvec(v):
@@ -752,6 +762,7 @@ def solve_periodic(
     substep_max_s: float | None = None,
     max_newton: int = 12,
     max_periods: int = 400,
+    fd_eps: float = FD_EPS,
     log=None,
 ) -> PeriodicState:
     """The periodic state of ``model`` (cable, drogue, wind) behind ``path``; see the module docstring.
@@ -762,7 +773,8 @@ def solve_periodic(
     |G| <= ``pre_tol``, scaled), solved first on the ``coarse_n``
     levels ("auto": (20,) for n > 40, none otherwise; () for none). ``samples`` caller steps per
     period (the recorded samples). ``floquet``: number of leading multipliers (0: none).
-    ``substep_max_s`` caps the integrator's substep. Raises SolverError when the solve does not
+    ``substep_max_s`` caps the integrator's substep; ``fd_eps`` is the difference step of the
+    Newton methods (scaled 2-norm). Raises SolverError when the solve does not
     reach ``tol`` and SimulationError when a period diverges.
     """
     if method not in METHODS:
@@ -803,9 +815,9 @@ def solve_periodic(
         elif method == "anderson":
             x, res, its, px, hist = anderson(pm, x, tol=tol, max_periods=max_periods, log=log)
         elif method == "newton-dense":
-            x, res, its, px, hist = newton_dense(pm, x, tol=tol, max_newton=max_newton, log=log)
+            x, res, its, px, hist = newton_dense(pm, x, tol=tol, max_newton=max_newton, fd_eps=fd_eps, log=log)
         else:
-            x, res, its, px, hist = newton_krylov(pm, x, tol=tol, max_newton=max_newton, log=log)
+            x, res, its, px, hist = newton_krylov(pm, x, tol=tol, max_newton=max_newton, fd_eps=fd_eps, log=log)
         maps += pm.calls
         history.append({"n": nl, "iterations": its, "residual": res, "period_maps": pm.calls,
                         "substep_s": pm.substep_s, "trace": hist})
@@ -845,6 +857,8 @@ def periodic_tow(cable: CableSpec, drogue: DrogueSpec, path: TowPath, wind_enu_m
 
 __all__ = [
     "METHODS",
+    "FD_EPS",
+    "FLOQUET_EPS",
     "FloquetResult",
     "PeriodMap",
     "PeriodicState",

@@ -19,7 +19,14 @@ at 0 m). For every n it times
   MoorDyn in the same process: RK4 at its largest stable step (1.9 ms at 15 m segments,
   scaled with the segment length), the coupled towpoint moved on the circle every 0.02 s,
   started from flighttow's equilibrium under MoorDyn's drag law (``scripts/moordyn_case.py``),
-  and the flighttow / MoorDyn speed ratio.
+  and the flighttow / MoorDyn speed ratio;
+* the "periodic" row (``bench_periodic``): the time to a periodic cable state at n = 200 in a
+  steady wind with ``flighttow.periodic.solve_periodic`` (the light aircraft's default orbit of
+  /work/shared/notes/wind.md: r = 229.17 m, omega = 0.23267 rad/s, d = 1.303 mm, 3 km Spectra,
+  10 kg / 2 m^2 drogue, 5 m/s toward +x, ground-fixed circle about the origin), JIT excluded;
+  then, separately, the 6 leading Floquet multipliers; ``--periodic-compare`` adds the
+  Newton-Krylov and plain long-integration (Picard) solves of the same case (~45 s more);
+  ``--no-periodic`` skips the row.
 
 Timings are the best of several repeats (wall clock, ``time.perf_counter``); the tow runs of
 both codes are interleaved round by round so that other load on the machine hits both alike.
@@ -33,6 +40,7 @@ by default (``--blas-threads``; 0 keeps the library default). The dense n = 1000
 only step that could gain from more threads.
 
 Usage:  python scripts/bench.py [--quick] [--out bench.json] [--sizes 50 200 1000] [--blas-threads 1]
+        [--no-periodic] [--periodic-compare]
 """
 
 from __future__ import annotations
@@ -87,6 +95,7 @@ MOORDYN_CN, MOORDYN_CT, MOORDYN_RHO = 1.2, 0.038, 1.225
 """Constant drag law of the MoorDyn run (normal, tangential coefficient; air density)."""
 
 TARGETS = {
+    "periodic_s_max": 10.0,
     "equilibrium_ms_max": 50.0,
     "jacobian_plus_eigs20_s_max": 0.3,
     "tow_speed_vs_moordyn_min": 5.0,
@@ -202,6 +211,48 @@ def bench_size(n: int, *, full: bool, tow_s: float, moordyn_s: float, repeats: i
     return row
 
 
+def bench_periodic(*, compare: bool, log) -> dict:
+    """Time to the periodic state of the wind.md case at n = 200 (see the module docstring)."""
+    from flighttow.cable.model import CableModel
+    from flighttow.periodic import solve_periodic
+    from flighttow.tow_path import TowPath
+
+    cable = CableSpec(length_m=3000.0, diameter_m=1.303e-3, n_masses=200, material=material("spectra"))
+    eq = solve_equilibrium(cable, DROGUE, 229.17, 0.23267)
+    path = TowPath(229.17, 0.23267, eq.towpoint_altitude_m)
+    model = CableModel.from_specs(cable, DROGUE, (5.0, 0.0, 0.0))
+    # JIT warm-up on a small cable
+    small = CableModel.from_specs(cable_spec(10), DROGUE, (5.0, 0.0, 0.0))
+    solve_periodic(small, TowPath(RADIUS_M, OMEGA_RAD_S, 2800.0), floquet=2)
+    row: dict = {"n": 200, "case": "wind.md: ground-fixed circle about the origin, 5 m/s toward +x"}
+    for method in (("anderson", "newton-krylov", "picard") if compare else ("anderson",)):
+        t0 = time.perf_counter()
+        ps = solve_periodic(model, path, method=method, floquet=0, max_periods=600)
+        wall = time.perf_counter() - t0
+        row[method] = {"wall_s": wall, "period_maps": ps.period_maps, "iterations": ps.iterations,
+                       "residual": ps.residual}
+        log(f"  periodic n=200 ({method}): {wall:.2f} s, {ps.period_maps} period maps")
+        if method == "anderson":
+            best = ps
+    ps = best
+    row["periodic_s"] = row["anderson"]["wall_s"]
+    row["period_map_s"] = row["anderson"]["wall_s"] / row["anderson"]["period_maps"]
+    from flighttow.periodic import PeriodMap, floquet_multipliers
+
+    pm = PeriodMap(model, path, steps=ps.t_s.size - 1)
+    t0 = time.perf_counter()
+    fl = floquet_multipliers(pm, ps.x0, k=6)
+    row["floquet_s"] = time.perf_counter() - t0
+    row["floquet_matvecs"] = fl.matvecs
+    row["multipliers_abs"] = [float(abs(m)) for m in fl.multipliers]
+    summary = ps.as_dict()
+    for key in ("drogue_mean_enu_m", "excursion_radius_m", "altitude_range_m", "top_tension_min_n",
+                "top_tension_max_n", "first_harmonic_cos_sin_m"):
+        row[key] = summary[key]
+    log(f"  periodic n=200: Floquet (6 multipliers) {row['floquet_s']:.2f} s, {fl.matvecs} products")
+    return row
+
+
 def moordyn_runner(cable: CableSpec):
     """A function duration_s -> MoorDynRun for the tow in MoorDyn (``scripts/moordyn_case.py``),
     or None when ``moordyn`` is not importable. RK4 at its largest stable step, towpoint moved
@@ -253,13 +304,17 @@ def table(rows: list[dict]) -> str:
     return "\n".join(lines)
 
 
-def check_targets(rows: list[dict]) -> dict:
+def check_targets(rows: list[dict], periodic: dict | None = None) -> dict:
     """The issue's speed targets at n = 200 (None where not measured)."""
+    out = {}
+    if periodic:
+        out["periodic_s"] = {"value": periodic["periodic_s"], "max": TARGETS["periodic_s_max"],
+                             "ok": periodic["periodic_s"] <= TARGETS["periodic_s_max"]}
     r = next((r for r in rows if r["n"] == 200), None)
     if r is None:
-        return {}
+        return out
     ratio = r.get("speed_ratio_vs_moordyn")
-    return {
+    return {**out,
         "equilibrium_ms": {"value": r["equilibrium_ms"], "max": TARGETS["equilibrium_ms_max"],
                            "ok": r["equilibrium_ms"] <= TARGETS["equilibrium_ms_max"]},
         "jacobian_plus_eigs20_s": {"value": r["jacobian_plus_eigs20_ms"] / 1e3,
@@ -282,6 +337,9 @@ def main(argv=None) -> int:
     ap.add_argument("--repeats", type=int, default=None,
                     help="rounds of (flighttow tow, MoorDyn tow); best of each is reported (default 3; 2 quick)")
     ap.add_argument("--no-moordyn", action="store_true", help="skip the MoorDyn runs")
+    ap.add_argument("--no-periodic", action="store_true", help="skip the periodic-state row")
+    ap.add_argument("--periodic-compare", action="store_true",
+                    help="also time the Newton-Krylov and plain-integration periodic solves (~45 s)")
     ap.add_argument("--blas-threads", type=int, default=1,
                     help="BLAS/LAPACK threads (default 1: OpenBLAS threading slows the small sparse "
                          "eigen-solves 3-6x, more under load; 0 = library default)")
@@ -312,6 +370,10 @@ def main(argv=None) -> int:
         # MoorDyn at n = 1000 runs near real time: keep its run short
         md_s = 0.0 if (args.no_moordyn or md_version is None) else (min(tow_s, 5.0 if args.quick else 20.0) if n >= 1000 else tow_s)
         rows.append(bench_size(n, full=full, tow_s=tow_s, moordyn_s=md_s, repeats=args.repeats, log=log))
+    periodic = None
+    if not args.no_periodic:
+        log("periodic state, n = 200 ...")
+        periodic = bench_periodic(compare=args.periodic_compare, log=log)
     total = time.perf_counter() - t_all
     import numba
     import scipy
@@ -332,9 +394,16 @@ def main(argv=None) -> int:
         "repeats": args.repeats,
         "total_s": total,
         "rows": rows,
-        "targets_n200": check_targets(rows),
+        "periodic": periodic,
+        "targets_n200": check_targets(rows, periodic),
     }
     print(table(rows))
+    if periodic is not None:
+        p = periodic
+        extra = "".join(f", {m} {p[m]['wall_s']:.1f} s / {p[m]['period_maps']} maps"
+                        for m in ("newton-krylov", "picard") if m in p)
+        print(f"periodic n=200: {p['periodic_s']:.2f} s ({p['anderson']['period_maps']} period maps of "
+              f"{1e3 * p['period_map_s']:.0f} ms{extra}); Floquet 6 multipliers {p['floquet_s']:.2f} s")
     for name, t in result["targets_n200"].items():
         bound = f"<= {t['max']}" if "max" in t else f">= {t['min']}"
         print(f"target n=200 {name}: {_fmt(t['value'], '.3g')} ({bound}) -> "
