@@ -222,7 +222,7 @@ def bench_periodic(*, compare: bool, log) -> dict:
     path = TowPath(229.17, 0.23267, eq.towpoint_altitude_m)
     model = CableModel.from_specs(cable, DROGUE, (5.0, 0.0, 0.0))
     # JIT warm-up on a small cable
-    small = CableModel.from_specs(cable_spec(10), DROGUE, (5.0, 0.0, 0.0))
+    small = CableModel.from_specs(cable_spec(30), DROGUE, (5.0, 0.0, 0.0))
     solve_periodic(small, TowPath(RADIUS_M, OMEGA_RAD_S, 2800.0), floquet=2)
     row: dict = {"n": 200, "case": "wind.md: ground-fixed circle about the origin, 5 m/s toward +x"}
     for method in (("anderson", "newton-krylov", "picard") if compare else ("anderson",)):
