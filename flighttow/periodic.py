@@ -104,6 +104,9 @@ steps of 1e-5..1e-3 the difference quotients change by tens of per cent with the
 GMRES stalls; a step of 1e-2 acts as a secant across the kinks and Newton converges (n = 200,
 5 iterations); near the calm, smooth solution any step from 1e-7 to 1e-2 works."""
 
+PICARD_FALLBACK = 3
+"""Plain periods the Newton methods take when a line search fails (then Newton resumes)."""
+
 FLOQUET_EPS = 1e-6
 """Difference step of the monodromy products for the Floquet multipliers (scaled 2-norm): small,
 for the local linearisation (at n = 20 in wind, 1e-6 and 1e-7 agree to 0.5 %)."""
@@ -484,6 +487,8 @@ def newton_krylov(pm: PeriodMap, x0: np.ndarray, *, tol: float = 1e-8, max_newto
 
     With ``project`` each trial point keeps the segment lengths of P(x) - S (``restrain``):
     Newton moves the shape, the stiff axial strain follows the dynamics (a Newton-Picard split).
+    A failed line search is followed by ``PICARD_FALLBACK`` plain periods (it counts as an
+    iteration).
 
     Returns (x, |G|_inf scaled, Newton iterations, P(x), history of (iteration, residual,
     GMRES iterations, period maps so far)).
@@ -534,10 +539,17 @@ def newton_krylov(pm: PeriodMap, x0: np.ndarray, *, tol: float = 1e-8, max_newto
                 break
             lam *= 0.5
         if not accepted:
+            # globalisation by the dynamics: a few plain periods, then Newton again
+            x = px - pm.shift
+            for _ in range(PICARD_FALLBACK - 1):
+                x = pm.run(x) - pm.shift
+            px = pm.run(x)
+            g = px - pm.shift - x
+            res_prev, res = None, pm.scaled_norm(g)
             history.append((it, res, its, pm.calls))
             if log:
-                log(f"  newton {it}: line search failed (|G| {res:.3e}, GMRES {its})")
-            break
+                log(f"  newton {it}: line search failed (GMRES {its}); {PICARD_FALLBACK} plain periods: |G| = {res:.3e}")
+            continue
         res_prev = res
         x, px, g, res = xt, pt, gt, rt
         history.append((it, res, its, pm.calls))
@@ -546,9 +558,11 @@ def newton_krylov(pm: PeriodMap, x0: np.ndarray, *, tol: float = 1e-8, max_newto
     return x, res, it, px, tuple(history)
 
 
-def newton_dense(pm: PeriodMap, x0: np.ndarray, *, tol: float = 1e-8, max_newton: int = 12, fd_eps: float = FD_EPS, log=None):
+def newton_dense(pm: PeriodMap, x0: np.ndarray, *, tol: float = 1e-8, max_newton: int = 12, fd_eps: float = FLOQUET_EPS,
+                 project: bool = True, log=None):
     """Newton shooting with the full monodromy matrix by forward differences (6n period maps per
-    iteration; for small n and as a cross-check). Same return as ``newton_krylov``."""
+    iteration, each column a step of ``fd_eps`` in one scaled coordinate; for small n and as a
+    cross-check). ``project`` as in ``newton_krylov``. Same return as ``newton_krylov``."""
     D = pm.scale
     x = np.asarray(x0, float).copy()
     px = pm.run(x)
@@ -570,6 +584,8 @@ def newton_dense(pm: PeriodMap, x0: np.ndarray, *, tol: float = 1e-8, max_newton
         lam, accepted = 1.0, False
         for _ in range(6):
             xt = x + lam * D * dz
+            if project:
+                xt = restrain(xt, px - pm.shift, pm.tow_p[0])
             try:
                 pt = pm.run(xt)
             except SimulationError:
@@ -582,7 +598,14 @@ def newton_dense(pm: PeriodMap, x0: np.ndarray, *, tol: float = 1e-8, max_newton
                 break
             lam *= 0.5
         if not accepted:
-            break
+            x = px - pm.shift
+            for _ in range(PICARD_FALLBACK - 1):
+                x = pm.run(x) - pm.shift
+            px = pm.run(x)
+            g = px - pm.shift - x
+            res = pm.scaled_norm(g)
+            history.append((it, res, 0, pm.calls))
+            continue
         x, px, g, res = xt, pt, gt, rt
         history.append((it, res, z.size, pm.calls))
         if log:
@@ -815,7 +838,7 @@ def solve_periodic(
         elif method == "anderson":
             x, res, its, px, hist = anderson(pm, x, tol=tol, max_periods=max_periods, log=log)
         elif method == "newton-dense":
-            x, res, its, px, hist = newton_dense(pm, x, tol=tol, max_newton=max_newton, fd_eps=fd_eps, log=log)
+            x, res, its, px, hist = newton_dense(pm, x, tol=tol, max_newton=max_newton, log=log)
         else:
             x, res, its, px, hist = newton_krylov(pm, x, tol=tol, max_newton=max_newton, fd_eps=fd_eps, log=log)
         maps += pm.calls
@@ -859,6 +882,7 @@ __all__ = [
     "METHODS",
     "FD_EPS",
     "FLOQUET_EPS",
+    "PICARD_FALLBACK",
     "FloquetResult",
     "PeriodMap",
     "PeriodicState",
