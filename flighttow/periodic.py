@@ -396,6 +396,21 @@ class PeriodicState:
 # starting states
 
 
+def auto_levels(n: int, *, factor: int = 4, smallest: int = 25) -> tuple:
+    """Coarse levels for ``n`` masses: n / 4, n / 16, ... (rounded up) while at least ``smallest``.
+
+    Factor 4 is measured to carry over (n = 50 -> 200 in the wind.md case); factor 10
+    (20 -> 200) is not: the interpolated state falls into a regime of large slack-and-snap
+    axial waves that the iteration does not leave.
+    """
+    out = []
+    c = n
+    while math.ceil(c / factor) >= smallest:
+        c = math.ceil(c / factor)
+        out.append(c)
+    return tuple(sorted(out))
+
+
 def with_masses(model: CableModel, n: int) -> CableModel:
     """The same cable, drogue, wind and options as ``model`` with ``n`` lumped masses."""
     return CableModel.from_specs(
@@ -775,7 +790,7 @@ def solve_periodic(
     *,
     method: str = "anderson",
     x0: np.ndarray | None = None,
-    coarse_n: tuple = (),
+    coarse_n="auto",
     pre_periods: int = 300,
     pre_tol: float = 2.0,
     tol: float = 1e-8,
@@ -790,15 +805,18 @@ def solve_periodic(
 ) -> PeriodicState:
     """The periodic state of ``model`` (cable, drogue, wind) behind ``path``; see the module docstring.
 
-    ``method``: "newton-krylov" (default), "newton-dense" (full monodromy, small n only) or
-    "picard" (plain long integration). ``x0``: a starting state (6n,), SI; default the calm
+    ``method``: "anderson" (default: accelerated long integration), "newton-krylov",
+    "newton-dense" (full monodromy, small n only) or "picard" (plain long integration).
+    ``x0``: a starting state (6n,), SI, used as is (no coarse levels). Default start: the calm
     equilibrium on the path plus up to ``pre_periods`` periods of plain integration (until
-    |G| <= ``pre_tol``, scaled), solved first on the ``coarse_n``
-    levels ("auto": (20,) for n > 40, none otherwise; () for none). ``samples`` caller steps per
-    period (the recorded samples). ``floquet``: number of leading multipliers (0: none).
-    ``substep_max_s`` caps the integrator's substep; ``fd_eps`` is the difference step of the
-    Newton methods (scaled 2-norm). Raises SolverError when the solve does not
-    reach ``tol`` and SimulationError when a period diverges.
+    |G| <= ``pre_tol``, scaled), on the coarsest of the ``coarse_n`` levels ("auto":
+    ``auto_levels(n)``, e.g. (50,) for n = 200; () for none), each level's periodic state
+    carried to the next by ``prolong``. ``samples`` caller steps per period (the recorded
+    samples). ``floquet``: number of leading multipliers (0: none). ``substep_max_s`` caps the
+    integrator's substep; ``fd_eps`` is the difference step of the Newton methods (scaled
+    2-norm); ``max_newton`` / ``max_periods`` bound the Newton iterations / accelerated or
+    plain periods per level. Raises SolverError when the solve does not reach ``tol`` and
+    SimulationError when a period of the final level diverges.
     """
     if method not in METHODS:
         raise ValueError(f"method = {method!r} must be one of {', '.join(METHODS)}")
@@ -808,46 +826,53 @@ def solve_periodic(
     floquet = check_int("floquet", floquet, 0, 100)
     wall0 = time.perf_counter()
     n = model.n
-    if coarse_n == "auto":
-        coarse_n = (20,) if (n > 40 and x0 is None) else ()
-    levels = [int(c) for c in coarse_n if int(c) < n] + [n]
+    if x0 is not None:
+        coarse_n = ()
+    elif coarse_n == "auto":
+        coarse_n = auto_levels(n)
+    levels = sorted({int(c) for c in coarse_n if 2 <= int(c) < n}) + [n]
     maps = 0
     history = []
     x = None
     iterations = 0
-    for li, nl in enumerate(levels):
-        if nl == n:
-            ml = model
-        else:
-            ml = with_masses(model, nl)
+    for nl in levels:
+        ml = model if nl == n else with_masses(model, nl)
         pm = PeriodMap(ml, path, steps=samples, substep_max_s=substep_max_s)
-        if x is None:
-            x = calm_start(ml, path) if (x0 is None or nl != n) else np.asarray(x0, float).copy()
-            if x0 is None or nl != n:
-                for _ in range(pre_periods):
-                    px = pm.run(x)
-                    if pm.scaled_norm(px - pm.shift - x) <= pre_tol:
-                        break
-                    x = px - pm.shift
-                if log:
-                    log(f" level n={nl}: {pm.calls} periods of plain integration from the calm start")
-        else:
+        if x is not None:
             x = prolong(x, ml, path)
-        if method == "picard":
-            x, res, its, px, hist = picard(pm, x, tol=tol, max_periods=max_periods, log=log)
-        elif method == "anderson":
-            x, res, its, px, hist = anderson(pm, x, tol=tol, max_periods=max_periods, log=log)
-        elif method == "newton-dense":
-            x, res, its, px, hist = newton_dense(pm, x, tol=tol, max_newton=max_newton, log=log)
+        elif x0 is not None:
+            x = np.asarray(x0, float).copy()
         else:
-            x, res, its, px, hist = newton_krylov(pm, x, tol=tol, max_newton=max_newton, fd_eps=fd_eps, log=log)
+            x = calm_start(ml, path)
+            for _ in range(pre_periods):
+                px = pm.run(x)
+                if pm.scaled_norm(px - pm.shift - x) <= pre_tol:
+                    break
+                x = px - pm.shift
+            if log:
+                log(f" level n={nl}: {pm.calls} periods of plain integration from the calm start")
+        try:
+            if method == "picard":
+                x, res, its, px, hist = picard(pm, x, tol=tol, max_periods=max_periods, log=log)
+            elif method == "anderson":
+                x, res, its, px, hist = anderson(pm, x, tol=tol, max_periods=max_periods, log=log)
+            elif method == "newton-dense":
+                x, res, its, px, hist = newton_dense(pm, x, tol=tol, max_newton=max_newton, log=log)
+            else:
+                x, res, its, px, hist = newton_krylov(pm, x, tol=tol, max_newton=max_newton, fd_eps=fd_eps, log=log)
+        except SimulationError:
+            if nl == n:
+                raise
+            res, its, hist = math.inf, 0, ()
         maps += pm.calls
         history.append({"n": nl, "iterations": its, "residual": res, "period_maps": pm.calls,
                         "substep_s": pm.substep_s, "trace": hist})
-        if nl == n:
-            iterations = its
         if log:
             log(f" level n={nl}: |G| = {res:.3e} after {its} iterations, {pm.calls} period maps")
+        if nl == n:
+            iterations = its
+        elif not res <= 1e3 * tol:
+            x = None  # a coarse level without a periodic state: start the next one afresh
     converged = res <= tol
     if not converged:
         raise SolverError(f"periodic state not found: |G| = {res:.3e} > tol {tol:g} after {iterations} "
@@ -887,6 +912,7 @@ __all__ = [
     "PeriodMap",
     "PeriodicState",
     "anderson",
+    "auto_levels",
     "calm_start",
     "floquet_multipliers",
     "newton_dense",
