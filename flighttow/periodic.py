@@ -396,12 +396,14 @@ class PeriodicState:
 # starting states
 
 
-def auto_levels(n: int, *, factor: int = 4, smallest: int = 25) -> tuple:
-    """Coarse levels for ``n`` masses: n / 4, n / 16, ... (rounded up) while at least ``smallest``.
+def auto_levels(n: int, *, factor: int = 3, smallest: int = 30) -> tuple:
+    """Coarse levels for ``n`` masses: n / 3, n / 9, ... (rounded up) while at least ``smallest``.
 
-    Factor 4 is measured to carry over (n = 50 -> 200 in the wind.md case); factor 10
-    (20 -> 200) is not: the interpolated state falls into a regime of large slack-and-snap
-    axial waves that the iteration does not leave.
+    Measured in the wind.md case (5 m/s): factor 3 carries over (34 -> 100, 67 -> 200,
+    23 -> 67 -> 200: the fine level then needs 11-13 period maps); factor 4 mostly (50 -> 200
+    yes, 25 -> 100 no) and factor 10 not (20 -> 200): the interpolated state falls into a regime
+    of large slack-and-snap axial waves that the iteration does not leave (``solve_periodic``
+    detects that and starts the level afresh).
     """
     out = []
     c = n
@@ -810,7 +812,7 @@ def solve_periodic(
     ``x0``: a starting state (6n,), SI, used as is (no coarse levels). Default start: the calm
     equilibrium on the path plus up to ``pre_periods`` periods of plain integration (until
     |G| <= ``pre_tol``, scaled), on the coarsest of the ``coarse_n`` levels ("auto":
-    ``auto_levels(n)``, e.g. (50,) for n = 200; () for none), each level's periodic state
+    ``auto_levels(n)``, e.g. (67,) for n = 200; () for none), each level's periodic state
     carried to the next by ``prolong``. ``samples`` caller steps per period (the recorded
     samples). ``floquet``: number of leading multipliers (0: none). ``substep_max_s`` caps the
     integrator's substep; ``fd_eps`` is the difference step of the Newton methods (scaled
@@ -838,19 +840,30 @@ def solve_periodic(
     for nl in levels:
         ml = model if nl == n else with_masses(model, nl)
         pm = PeriodMap(ml, path, steps=samples, substep_max_s=substep_max_s)
+        start = None
         if x is not None:
-            x = prolong(x, ml, path)
+            carried = prolong(x, ml, path)
+            try:
+                ok = pm.scaled_norm(pm.residual(carried)) <= pre_tol
+            except SimulationError:
+                ok = False
+            if ok:
+                start = carried
+            elif log:
+                # the carried state fell into slack-and-snap axial waves: start this level afresh
+                log(f" level n={nl}: carried state rejected (|G| > {pre_tol:g}), calm start")
         elif x0 is not None:
-            x = np.asarray(x0, float).copy()
-        else:
-            x = calm_start(ml, path)
+            start = np.asarray(x0, float).copy()
+        if start is None:
+            start = calm_start(ml, path)
             for _ in range(pre_periods):
-                px = pm.run(x)
-                if pm.scaled_norm(px - pm.shift - x) <= pre_tol:
+                px = pm.run(start)
+                if pm.scaled_norm(px - pm.shift - start) <= pre_tol:
                     break
-                x = px - pm.shift
+                start = px - pm.shift
             if log:
                 log(f" level n={nl}: {pm.calls} periods of plain integration from the calm start")
+        x = start
         try:
             if method == "picard":
                 x, res, its, px, hist = picard(pm, x, tol=tol, max_periods=max_periods, log=log)

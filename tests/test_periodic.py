@@ -201,40 +201,76 @@ def wind20(calm20):
     return model, path, solve_periodic(model, path, floquet=4)
 
 
+def long_run(model, path, steps, orbits):
+    """CableIntegrator from the calm start for ``orbits`` periods; the last orbit's drogue
+    track (steps, 3) and tow-point tension (steps,) at the caller steps."""
+    x = calm_start(model, path)
+    n = model.n
+    integ = CableIntegrator(model, x[: 3 * n].reshape(n, 3), x[3 * n :].reshape(n, 3))
+    dt = path.period_s / steps
+    drogue = np.empty((steps, 3))
+    top = np.empty(steps)
+    ls = model.cable.segment_length_m
+    p0, v0, _ = path.state(0.0)
+    for k in range(orbits * steps):
+        p1, v1, _ = path.state((k + 1) * dt)
+        integ.advance(dt, p0, v0, p1, v1)
+        p0, v0 = p1, v1
+        if k >= (orbits - 1) * steps:
+            j = (k + 1) % steps
+            drogue[j] = integ.pos[0]
+            top[j] = max(model.cable.ea_n / ls * (np.linalg.norm(p1 - integ.pos[-1]) - ls), 0.0)
+    return drogue, top
+
+
+def _compare_with_long_run(model, path, ps, orbits=200):
+    steps = ps.t_s.size - 1
+    assert PeriodMap(model, path, steps=steps).steps == steps
+    drogue, top = long_run(model, path, steps, orbits)
+    dev = np.linalg.norm(drogue - ps.drogue_enu_m[:-1], axis=1).max()
+    assert dev < 0.01 * ps.excursion_radius_m
+    assert np.ptp(top) == pytest.approx(ps.top_tension_max_n - ps.top_tension_min_n, rel=0.01)
+    assert top.max() == pytest.approx(ps.top_tension_max_n, rel=0.01)
+
+
 def test_ground_fixed_circle_in_wind_matches_long_integration(wind20):
     model, path, ps = wind20
     assert ps.converged and ps.residual <= 1e-8
     # the wind carries the drogue far downwind and up (wind.md: (1601, 55, 510) m at n = 200)
     assert 1400 < ps.drogue_mean_enu_m[0] < 1800 and ps.drogue_mean_enu_m[2] > 300
     assert ps.excursion_radius_m > 10.0
-    # independent loop: CableIntegrator from the calm start, 200 orbits, same caller steps
-    pm = PeriodMap(model, path, steps=ps.t_s.size - 1)
-    x = calm_start(model, path)
-    n = model.n
-    integ = CableIntegrator(model, x[: 3 * n].reshape(n, 3), x[3 * n :].reshape(n, 3))
-    steps = ps.t_s.size - 1
-    dt = path.period_s / steps
-    orbits = 200
-    drogue = np.empty((steps, 3))
-    top = np.empty(steps)
-    p0, v0, _ = path.state(0.0)
-    for k in range(orbits * steps):
-        t1 = (k + 1) * dt
-        p1, v1, _ = path.state(t1)
-        integ.advance(dt, p0, v0, p1, v1)
-        p0, v0 = p1, v1
-        j = (k + 1) % steps
-        if k >= (orbits - 1) * steps:
-            drogue[j] = integ.pos[0]
-            d = p1 - integ.pos[-1]
-            ls = model.cable.segment_length_m
-            top[j] = max(model.cable.ea_n / ls * (np.linalg.norm(d) - ls), 0.0)
-    assert pm.steps == steps
-    dev = np.linalg.norm(drogue - ps.drogue_enu_m[:-1], axis=1).max()
-    assert dev < 0.01 * ps.excursion_radius_m
-    rng_ps = ps.top_tension_max_n - ps.top_tension_min_n
-    assert np.ptp(top) == pytest.approx(rng_ps, rel=0.01)
-    assert top.max() == pytest.approx(ps.top_tension_max_n, rel=0.01)
+    _compare_with_long_run(model, path, ps)
+
+
+def test_sheared_wind_and_a_modulated_elliptic_path_match_long_integration(calm20):
+    """Power-law shear (5 m/s at 500 m, exponent 1/7) behind an elliptic, tilted, phase-modulated path."""
+    _, circle = calm20
+    path = circle.with_(ellipse_m=20.0, ellipse_angle_rad=0.5, altitude_cos_m=20.0, speed_sin=0.1,
+                        speed_cos=0.05, centre_east_m=-300.0)
+    model = CableModel.from_specs(cable(), DROGUE, (4.0, 3.0, 0.0), wind_shear_exponent=1 / 7,
+                                  wind_ref_altitude_m=500.0)
+    ps = solve_periodic(model, path, floquet=0)
+    assert ps.converged
+    # downwind along (4, 3) / 5 from the path centre
+    rel = ps.drogue_mean_enu_m[:2] - np.array([-300.0, 0.0])
+    along, across = 0.8 * rel[0] + 0.6 * rel[1], 0.8 * rel[1] - 0.6 * rel[0]
+    assert along > 1000.0 and abs(across) < 0.2 * along, (along, across)
+    _compare_with_long_run(model, path, ps)
+
+
+def test_coarse_to_fine_equals_the_direct_solve():
+    """n = 100 in wind: via the auto level n = 34 and straight from the calm start, same state."""
+    model = CableModel.from_specs(cable(100), DROGUE, (5.0, 0.0, 0.0))
+    eq = solve_equilibrium(cable(100), DROGUE, R, W)
+    path = TowPath(R, W, eq.towpoint_altitude_m)
+    a = solve_periodic(model, path, floquet=0)
+    b = solve_periodic(model, path, coarse_n=(), floquet=0)
+    assert [h["n"] for h in a.history] == [34, 100] and [h["n"] for h in b.history] == [100]
+    # the carried state was used: the fine level needed far fewer periods than from calm
+    assert a.history[-1]["period_maps"] < b.history[-1]["period_maps"]
+    assert a.residual <= 1e-8 and b.residual <= 1e-8
+    np.testing.assert_allclose(a.drogue_enu_m, b.drogue_enu_m, atol=1e-4)
+    np.testing.assert_allclose(a.tensions_n, b.tensions_n, rtol=1e-6, atol=1e-4)
 
 
 def test_picard_and_anderson_agree_and_multipliers_explain_picard_rate(wind20):
