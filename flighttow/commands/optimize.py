@@ -1,5 +1,11 @@
 """``flighttow optimize``: the paper's optimal orbit (Eqs. 47-48) for an aircraft preset.
 
+With ``--wind-speed``: the path that holds the drogue stillest over its target in that wind
+(``flighttow.wind_optimum``); JSON keys feasible, reason, path {TowPath fields}, drogue
+{target_altitude_m, offset_from_target_m, altitude_mean_m, altitude_range_m, excursion_radius_m,
+drift_m_s}, tension_min_n, tension_max_n, breaking_tension_n, active_constraints, floquet
+{max_multiplier_abs, stable, ...}, stages (each freedom stage's optimum).
+
 Minimises the drogue orbit radius over (r, omega, d) under the strength, bank, C_L, load-factor
 and power-or-thrust limits (``flighttow.design.optimize_orbit``). ``--strength-mpa`` sets the
 sigma_ut of the strength constraint (the paper's Table 2 needs 450 MPa: ../shared/paper/NOTES.md);
@@ -29,9 +35,74 @@ def cable_template_from_args(args):
     )
 
 
+def run_in_wind(args) -> dict:
+    """``--wind-speed``: the path design in wind (``flighttow.wind_optimum.optimize_in_wind``)."""
+    import sys
+
+    from ..flight.cosim import wind_from
+    from ..specs import aircraft
+    from ..wind_optimum import optimize_in_wind
+
+    ac = aircraft(args.aircraft).with_limits(bank_max_deg=args.bank_max_deg, cl_max=args.cl_max,
+                                              load_factor_max=args.load_factor_max)
+    margin = check_range("limit-margin", args.limit_margin, 0.0, 0.5)
+    speed = check_range("wind-speed", args.wind_speed, 0.0, 60.0, unit="m/s")
+    wind = wind_from(speed, check_range("wind-from-deg", args.wind_from_deg, 0.0, 360.0, unit="deg"))
+    if args.strength_mpa is not None:
+        raise ValueError("strength-mpa: in wind the cable's own strength is used (drop --strength-mpa)")
+
+    def log(line):
+        """Progress of the stages on stderr."""
+        print(f"flighttow optimize: {line}", file=sys.stderr)
+
+    d = optimize_in_wind(
+        ac, cable_template_from_args(args), drogue_from_args(args), wind,
+        wind_shear_exponent=check_range("wind-shear-exponent", args.wind_shear_exponent, 0.0, 1.0),
+        wind_ref_altitude_m=check_range("wind-ref-altitude", args.wind_ref_altitude, 0.0, 20000.0, lo_open=True, unit="m"),
+        drogue_altitude_m=drogue_altitude_from_args(args), limit_margin=margin, freedom=args.freedom,
+        design_masses=args.design_masses, max_evaluations=args.max_evaluations, log=log)
+    out = d.as_dict()
+    out.update({"aircraft": ac.name, "wind_from_deg": args.wind_from_deg, "limit_margin": margin,
+                "length_m": args.length, "material": args.material})
+    return out
+
+
+def table_in_wind(res: dict) -> str:
+    """Readable summary of the design in wind: the path, the drogue, the stages."""
+    w = res["wind"]
+    rows = [("aircraft", res["aircraft"]), ("wind", f"{w['speed_m_s']:.2f} m/s from {res['wind_from_deg']:g} deg "
+                                                   f"(shear exponent {w['shear_exponent']:g})"),
+            ("feasible", res["feasible"])]
+    if res["reason"]:
+        rows.append(("reason", res["reason"]))
+    if res["path"]:
+        p, d = res["path"], res["drogue"]
+        rows += [
+            ("path centre (east, north), m", f"{p['centre_east_m']:.1f}, {p['centre_north_m']:.1f}"),
+            ("radius, m / period, s", f"{p['radius_m']:.2f} / {2 * math.pi / p['omega_rad_s']:.2f}"),
+            ("tow point altitude, m", p["altitude_m"]),
+            ("ellipse, m / tilt (cos, sin), m", f"{p['ellipse_m']:.2f} / {p['altitude_cos_m']:.2f}, {p['altitude_sin_m']:.2f}"),
+            ("cable diameter, mm", res["diameter_mm"]),
+            ("drogue offset from target, m", d["offset_from_target_m"]),
+            ("drogue altitude mean / range, m", f"{d['altitude_mean_m']:.2f} / {d['altitude_range_m']:.2f}"),
+            ("drogue excursion radius, m", d["excursion_radius_m"]),
+            ("tension min / max / breaking, N", f"{res['tension_min_n']:.1f} / {res['tension_max_n']:.1f} / "
+                                                f"{res['breaking_tension_n']:.0f}"),
+            ("active limits", ", ".join(res["active_constraints"]) or "-"),
+            ("Floquet max |mu|", res["floquet"]["max_multiplier_abs"] if res["floquet"] else math.nan),
+        ]
+    for s in res["stages"]:
+        rows.append((f"stage {s['freedom']}", f"J {s['j_m']:.2f} m: excursion {s['excursion_radius_m']:.2f} m, altitude range "
+                                             f"{s['altitude_range_m']:.2f} m ({s['evaluations']} evaluations, {s['wall_s']:.0f} s)"))
+    return format_table(rows, "path design in wind (periodic cable states)")
+
+
 def run(args) -> dict:
-    """Validate the options and run ``optimize_orbit``."""
+    """Validate the options and run ``optimize_orbit`` (or, with ``--wind-speed``, the design in wind)."""
     from ..design import optimize_orbit
+
+    if args.wind_speed is not None:
+        return run_in_wind(args)
 
     ac = aircraft_from_args(args)
     strength = None
@@ -53,6 +124,9 @@ def run(args) -> dict:
 
 def table(res: dict) -> str:
     """Readable summary."""
+    if "stages" in res:
+        return table_in_wind(res)
+
     def f(x, scale=1.0):
         return math.nan if x is None else x * scale
 
@@ -95,5 +169,18 @@ def register(sub):
         help="ultimate strength sigma_ut in the strength constraint, MPa (default: the material's; the paper's Table 2 used 450)",
     )
     p.add_argument("--no-stability", action="store_true", help="skip the eigenvalue analysis of the optimum")
+    w = p.add_argument_group("design in a steady wind (any --wind-speed switches it on)")
+    w.add_argument("--wind-speed", type=float, default=None, metavar="M_S",
+                   help="steady wind speed, m/s (at --wind-ref-altitude when sheared); unset: the paper's calm optimum")
+    w.add_argument("--wind-from-deg", type=float, default=270.0, metavar="DEG",
+                   help="direction the wind blows FROM, degrees clockwise from north")
+    w.add_argument("--wind-shear-exponent", type=float, default=0.0, metavar="A",
+                   help="power-law profile w(z) = w_ref (z / z_ref)^A (0: uniform)")
+    w.add_argument("--wind-ref-altitude", type=float, default=10.0, metavar="M", help="reference altitude z_ref, m")
+    w.add_argument("--freedom", default="speed", choices=("circle", "ellipse", "altitude", "speed"),
+                   help="last freedom stage: circle (r, airspeed, d), + ellipse, + altitude harmonic, + speed harmonic")
+    w.add_argument("--design-masses", type=int, default=40, metavar="N",
+                   help="lumped masses of the cable the optimiser evaluates (the optimum is re-solved with --masses)")
+    w.add_argument("--max-evaluations", type=int, default=80, metavar="N", help="COBYLA evaluations per stage")
     add_cable_options(p, diameter_default=None)
     return p
