@@ -29,20 +29,38 @@ air-carried circle), of P(x_0) - S with S the shift (u T) of every node position
 
     G(x_0) = P(x_0) - S - x_0 = 0.                                              (1)
 
-Shooting by Newton-Krylov: in scaled variables z = D^-1 x (positions / L_s, velocities /
-(omega L_s)), Newton steps solve (M - I) dz = -G with the monodromy matrix M = dP/dx_0 by
-restarted GMRES; M v is a forward difference of the period map,
-M v ~ (P(z + eps v) - P(z)) / eps with |eps v| = 1e-6 (``FD_EPS``; one period integration per
-product). Inexact Newton: GMRES relative tolerance eta_k = min(0.1, max(0.5 (|G_k| / |G_{k-1}|)^2,
-0.1 tol / |G_k|)), backtracking on |G| (halving, up to 5 times). Convergence:
-|G|_inf (scaled) <= tol (default 1e-8, i.e. 1e-8 L_s in position).
+Solvers (``method``), in scaled variables z = D^-1 x (positions / L_s, velocities / (omega L_s)),
+each iterate costing one period integration:
 
-Start: the calm equilibrium for the path's radius and rate (``solve_equilibrium``), placed on
-the path at t = 0 (``CableEquilibrium.placed_at``) with the drift added to the velocities, then
-``pre_periods`` plain periods, and coarse-to-fine: the whole solve is first done with
-``coarse_n`` masses (a period there costs (n / n_c)^2 less), its periodic state is interpolated
-along the unstrained arc length s (node k at s = k L / n, the tow point at s = L; cubic splines
-of positions and velocities) to the next level, and Newton continues there.
+* "picard": plain long integration z_{k+1} = P(z_k) - S. Converges at the rate of the largest
+  Floquet multiplier per period (0.924 in the wind.md case: 240 periods for 1e-8).
+* "anderson" (default): Anderson acceleration (type II, memory 8) of the same iteration:
+  gamma = argmin |g_k - dG gamma|, z_{k+1} = z_k + g_k - (dZ + dG) gamma over the last
+  differences of iterates dZ and residuals dG. The extrapolated iterate is then *restrained*:
+  rebuilt from the tow point down along its own segment directions with the segment lengths
+  of the last integrated state P(x_k) - S (``restrain``). Without that step the extrapolation
+  puts millimetre errors into the segment lengths; EA / L_s ~ 1e4 N/m turns them into tens
+  of newtons, the cable falls into large slack-and-snap axial waves and the iteration never
+  leaves them (measured: |G| stuck at 20-40 at n = 200).
+* "newton-krylov": Newton on (1), (M - I) dz = -G with the monodromy M = dP/dx_0 by restarted
+  GMRES (restart 40), M v ~ (P(z + eps v) - P(z)) / eps with |eps v| = ``FD_EPS`` = 1e-2 (a
+  secant across the kinks of P: in wind segments go slack and taut again during the period),
+  inexact (eta_k = min(0.1, max(0.5 (|G_k| / |G_{k-1}|)^2, 1e-4))), trial points restrained
+  as above, backtracking on |G|_2, and ``PICARD_FALLBACK`` plain periods after a failed line
+  search.
+* "newton-dense": the same with M built column by column (6n periods per iteration; small n).
+
+Convergence: |G|_inf (scaled) <= tol (default 1e-8, i.e. 1e-8 L_s in position).
+
+Start: the calm equilibrium for the path's radius and rate (``solve_equilibrium``, drogue
+altitude chosen so that the tow point is at the path's altitude), placed on the path at t = 0
+(``CableEquilibrium.placed_at``) with the drift added to the velocities, then plain periods until
+|G| <= ``pre_tol`` (2, scaled). Coarse-to-fine (``coarse_n="auto"``: levels n / 3, n / 9, ...
+>= 30, e.g. 67 for n = 200): each level is solved with the same cable and n_l masses (a period
+costs (n_l / n)^2 as much), and its periodic state is carried to the next level by ``prolong``
+(velocities by cubic splines in the unstrained arc length, positions with the interpolated
+tension profile so the fine segments get their physical stretch). A carried state whose first
+residual exceeds ``pre_tol`` is rejected and that level starts from calm.
 
 Floquet multipliers: the leading eigenvalues mu of M (largest |mu|) by ARPACK (``eigs``) on a
 ``LinearOperator`` whose action is the difference quotient above. They are reported as mu and
@@ -63,18 +81,63 @@ Tests (tests/test_periodic.py)
 * zero wind, calm circle: the periodic state equals the quasi-stationary equilibrium (drogue
   radius, altitude and top tension within 1e-4 relative) and its leading Floquet multipliers
   equal exp(lambda T) of ``flighttow.stability``'s least-damped eigenvalues within 1 % (n = 20,
-  a 2 ms substep so the discrete map is close to the continuous one);
+  substeps of 1 ms and 0.5 ms: the error of the first-order integrator halves with h, and is
+  below 1e-4 at 0.5 ms; the axial pair is compared by modulus, its phase being 635 turns);
 * uniform wind, circle drifting with the air: the calm equilibrium carried by the wind
   (Galilean invariance; drogue radius about the moving centre and top tension within 1e-4);
 * ground-fixed circle in wind (n = 20): a long time integration of the same case with
   ``CableIntegrator`` (an independent loop) ends on the periodic drogue path within 1 % of the
-  excursion radius, with the same tension range within 1 %; and the Picard (long-integration)
-  method of this module agrees with Newton-Krylov;
+  excursion radius, with the same tension range within 1 %; the same in a power-law shear behind
+  an elliptic, tilted, phase-modulated path; Picard agrees with Anderson, and its measured
+  contraction per period equals the largest Floquet multiplier (2 %); coarse-to-fine (n = 34 ->
+  100) equals the direct solve;
 * ``TowPath``: analytic derivatives against central differences, the calm circle equals
   ``CircularTowpoint`` bit for bit, validation messages.
 
-Measured (2-core machine shared with another session; ``scripts/bench.py`` "periodic" row and
-the commands given in each line) -- see the end of this docstring.
+Measured (2-core machine shared with another session, 1-min load 1-2; wind.md case: r = 229.17 m,
+omega = 0.23267 rad/s, d = 1.303 mm, 3 km Spectra, 10 kg / 2 m^2 drogue, 5 m/s toward +x,
+ground-fixed circle about the origin, 180 caller steps per period, JIT compiled beforehand)
+------------------------------------------------------------------------------------------
+``python scripts/bench.py --sizes 50 --no-moordyn --quick --periodic-compare`` (periodic row):
+
+    n = 200   anderson + auto level 67:   1.5-2.0 s, 30-33 period maps (19 at n = 67, 13 at 200)
+              anderson, no coarse level:  3.0-4.0 s, 30-31 period maps (18 plain + 12)
+              newton-krylov, no coarse:   7.4-10.2 s, 75 period maps (18 plain + 5 Newton steps,
+                                          GMRES 1 / 23 / 1 / 9 / 7 iterations)
+              picard, no coarse level:    32-34 s, 260 period maps
+              one period map:             95-130 ms (22 300 substeps of 1.21 ms)
+              6 Floquet multipliers:      5-9 s, 44-59 monodromy products (ARPACK, ncv 20)
+
+and at n = 20 (a period 1.5-3 ms): anderson 25 period maps, picard 233, newton-krylov 240
+(its line searches fail far from the solution and it falls back to plain periods),
+newton-dense 1361 (11 iterations of 120 columns). In calm air every method converges quickly
+(n = 20: anderson 12, picard 28, newton-krylov 41 period maps). With difference steps of
+1e-6 instead of 1e-2 Newton-Krylov stalls in wind (GMRES 110 iterations at n = 20 without
+converging; the difference quotients change by tens of per cent between steps of 1e-5 and
+1e-3 because of the slack kinks).
+
+The periodic state, n = 200 (``python scripts/periodic_wind_table.py``; wind.md's long-integration
+figures in brackets): drogue mean (1609.4, 55.5, 516.3) m [(1601, 55, 510)], excursion radius
+27.1 m [27.9], altitude range 110.3 m [112], tow-point tension 44.8-625.8 N [45-623], first
+harmonics x (8.0, 22.4) [(7.7, 22.3)], z (-23.4, -46.7) [(-23.5, -46.6)] m. The differences are
+wind.md's unfinished transient, not the model: the slowest multiplier is 0.924 (a time
+constant of 27.0 s / 0.079 = 341 s), and integrating this module's period map from the same
+calm start gives, over orbits 64-67 (1809 s), a mean (1601.3, 55.1, 510.6), excursion 27.7 m,
+altitude range 111.8 m: wind.md's numbers; over orbits 68-71 (1917 s) (1603.5, 55.2, 512.1). The
+other rows behave alike (every 3 km row: mean +8 m in x, +6 m in z, excursion 0.8-0.9 m
+smaller; 4 km cable, multiplier 0.944: (2235.8, 59.2, 737.8) [(2191, 58, 705)], excursion 30.0
+[33.2]; the 50 kg drogue, multiplier 0.863, agrees to 0.3 m).
+
+Floquet multipliers in wind (n = 200): 0.924, 0.907, 0.422, 0.302, 0.088, 0.03 (real: the slow
+drogue modes no longer oscillate), stable. In calm air (n = 200) the leading pair
+0.6485 -/+ 0.0637i equals exp(lambda T) of ``flighttow.stability`` to four digits; there the
+stiff axial zig-zag modes near 2 c / L_s (nondimensional frequency ~6370) are lightly damped
+(|exp(lambda T)| = 0.40, 0.28, 0.22, ...: 186 of the 1200 multipliers exceed 0.01), but the
+integrator's discrete map at h omega_max = 1.8 damps them more (0.32 for the first), and in wind
+none of them is among the six largest.
+
+At n = 10 in wind there is no stable period-1 state (plain integration and Anderson both
+wander at |G| ~ 1e-5 for 1500 periods); n = 14, 20, 30, 100 and 200 converge.
 """
 
 from __future__ import annotations

@@ -24,8 +24,9 @@ at 0 m). For every n it times
   steady wind with ``flighttow.periodic.solve_periodic`` (the light aircraft's default orbit of
   /work/shared/notes/wind.md: r = 229.17 m, omega = 0.23267 rad/s, d = 1.303 mm, 3 km Spectra,
   10 kg / 2 m^2 drogue, 5 m/s toward +x, ground-fixed circle about the origin), JIT excluded;
-  then, separately, the 6 leading Floquet multipliers; ``--periodic-compare`` adds the
-  Newton-Krylov and plain long-integration (Picard) solves of the same case (~45 s more);
+  then, separately, the 6 leading Floquet multipliers; ``--periodic-compare`` adds Anderson,
+  Newton-Krylov and plain long-integration (Picard) solves of the same case straight from the
+  calm start, without the coarse level (~50 s more);
   ``--no-periodic`` skips the row.
 
 Timings are the best of several repeats (wall clock, ``time.perf_counter``); the tow runs of
@@ -214,7 +215,7 @@ def bench_size(n: int, *, full: bool, tow_s: float, moordyn_s: float, repeats: i
 def bench_periodic(*, compare: bool, log) -> dict:
     """Time to the periodic state of the wind.md case at n = 200 (see the module docstring)."""
     from flighttow.cable.model import CableModel
-    from flighttow.periodic import solve_periodic
+    from flighttow.periodic import PeriodMap, floquet_multipliers, solve_periodic
     from flighttow.tow_path import TowPath
 
     cable = CableSpec(length_m=3000.0, diameter_m=1.303e-3, n_masses=200, material=material("spectra"))
@@ -225,20 +226,23 @@ def bench_periodic(*, compare: bool, log) -> dict:
     small = CableModel.from_specs(cable_spec(30), DROGUE, (5.0, 0.0, 0.0))
     solve_periodic(small, TowPath(RADIUS_M, OMEGA_RAD_S, 2800.0), floquet=2)
     row: dict = {"n": 200, "case": "wind.md: ground-fixed circle about the origin, 5 m/s toward +x"}
-    for method in (("anderson", "newton-krylov", "picard") if compare else ("anderson",)):
+    runs = [("anderson", "anderson", "auto")]
+    if compare:  # the other solvers straight from the calm start (no coarse level)
+        runs += [("anderson-direct", "anderson", ()), ("newton-krylov", "newton-krylov", ()), ("picard", "picard", ())]
+    for key, method, levels in runs:
         t0 = time.perf_counter()
-        ps = solve_periodic(model, path, method=method, floquet=0, max_periods=600)
+        ps = solve_periodic(model, path, method=method, coarse_n=levels, floquet=0, max_periods=600)
         wall = time.perf_counter() - t0
-        row[method] = {"wall_s": wall, "period_maps": ps.period_maps, "iterations": ps.iterations,
-                       "residual": ps.residual}
-        log(f"  periodic n=200 ({method}): {wall:.2f} s, {ps.period_maps} period maps")
-        if method == "anderson":
+        row[key] = {"wall_s": wall, "period_maps": ps.period_maps, "iterations": ps.iterations,
+                    "residual": ps.residual, "levels": [h["n"] for h in ps.history],
+                    "level_period_maps": [h["period_maps"] for h in ps.history]}
+        log(f"  periodic n=200 ({key}, levels {row[key]['levels']}): {wall:.2f} s, {ps.period_maps} period maps")
+        if key == "anderson":
             best = ps
     ps = best
     row["periodic_s"] = row["anderson"]["wall_s"]
-    row["period_map_s"] = row["anderson"]["wall_s"] / row["anderson"]["period_maps"]
-    from flighttow.periodic import PeriodMap, floquet_multipliers
-
+    pm0 = PeriodMap(model, path)
+    row["period_map_s"] = best_time(lambda: pm0.run(best.x0), repeat=3, min_s=0.2)
     pm = PeriodMap(model, path, steps=ps.t_s.size - 1)
     t0 = time.perf_counter()
     fl = floquet_multipliers(pm, ps.x0, k=6)
@@ -401,9 +405,10 @@ def main(argv=None) -> int:
     if periodic is not None:
         p = periodic
         extra = "".join(f", {m} {p[m]['wall_s']:.1f} s / {p[m]['period_maps']} maps"
-                        for m in ("newton-krylov", "picard") if m in p)
-        print(f"periodic n=200: {p['periodic_s']:.2f} s ({p['anderson']['period_maps']} period maps of "
-              f"{1e3 * p['period_map_s']:.0f} ms{extra}); Floquet 6 multipliers {p['floquet_s']:.2f} s")
+                        for m in ("anderson-direct", "newton-krylov", "picard") if m in p)
+        print(f"periodic n=200: {p['periodic_s']:.2f} s (anderson, levels {p['anderson']['levels']}: "
+              f"{p['anderson']['level_period_maps']} period maps; one n=200 period {1e3 * p['period_map_s']:.0f} ms"
+              f"{extra}); Floquet 6 multipliers {p['floquet_s']:.2f} s")
     for name, t in result["targets_n200"].items():
         bound = f"<= {t['max']}" if "max" in t else f">= {t['min']}"
         print(f"target n=200 {name}: {_fmt(t['value'], '.3g')} ({bound}) -> "
