@@ -889,6 +889,10 @@ def solve_periodic(
     samples = check_int("samples", samples, 8, 100000)
     pre_periods = check_int("pre_periods", pre_periods, 0, 10000)
     floquet = check_int("floquet", floquet, 0, 100)
+    if not isinstance(path, TowPath):
+        raise ValueError(f"path = {path!r} must be a TowPath")
+    if x0 is not None and np.asarray(x0).shape != (6 * model.n,):
+        raise ValueError(f"x0 has shape {np.asarray(x0).shape}: it must be ({6 * model.n},), positions then velocities of n = {model.n} nodes")
     wall0 = time.perf_counter()
     n = model.n
     if x0 is not None:

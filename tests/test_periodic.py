@@ -14,7 +14,7 @@ import pytest
 from flighttow.cable.integrate import CableIntegrator
 from flighttow.cable.model import CableModel
 from flighttow.equilibrium import solve_equilibrium
-from flighttow.periodic import PeriodMap, calm_start, solve_periodic
+from flighttow.periodic import PeriodMap, calm_start, periodic_tow, solve_periodic
 from flighttow.specs import CableSpec, DrogueSpec, material
 from flighttow.stability import stability_of
 from flighttow.tow import CircularTowpoint
@@ -284,3 +284,22 @@ def test_picard_and_anderson_agree_and_multipliers_explain_picard_rate(wind20):
     rate = (r1 / r0) ** (1.0 / (k1 - k0))
     assert rate == pytest.approx(ps.floquet.max_multiplier_abs, rel=0.02)
     assert ps.floquet.stable
+
+
+def test_periodic_tow_from_specs_and_a_given_start(wind20):
+    model, path, ps = wind20
+    again = periodic_tow(cable(), DROGUE, path, (5.0, 0.0, 0.0), floquet=0)
+    np.testing.assert_allclose(again.drogue_enu_m, ps.drogue_enu_m, atol=1e-4)
+    # started on the periodic state, the solve takes one period map and no iteration
+    same = solve_periodic(model, path, x0=ps.x0, floquet=0)
+    assert same.iterations == 0 and same.residual <= 1e-8
+
+
+@pytest.mark.parametrize(
+    "kwargs, text",
+    [({"method": "newton"}, "method"), ({"x0": np.zeros(7)}, "x0"), ({"tol": 0.0}, "tol"), ({"samples": 2}, "samples")],
+)
+def test_solve_periodic_rejects_bad_options(calm20, kwargs, text):
+    _, path = calm20
+    with pytest.raises(ValueError, match=text):
+        solve_periodic(CableModel.from_specs(cable(), DROGUE), path, **kwargs)
