@@ -13,7 +13,10 @@ modules plots. Uses the non-interactive Agg backend.
   stability, the six fundamental modes like Figs. 7-8 (``modes_figure``) in a second file
   ``<stem>_modes.png``; ``equilibrium_polyline_m`` and ``mode_traces`` are the arrays drawn.
 * ``plot_flight`` — a ``FlightRecord``'s ground track (aircraft and, zoomed, drogue), altitude,
-  airspeed, bank and, with the cable, drogue radius/altitude and tow tension
+  airspeed, bank and, with the cable, drogue radius/altitude and tow tension; in a
+  station-keeping flight the drogue over its last orbits against the target and the periodic
+  solution (``station_keeping_figure``, also side by side for several records, e.g. compensated
+  beside uncompensated: ``plot_station_keeping``)
   (``flight_plot_data`` prepares the arrays).
 """
 
@@ -358,6 +361,65 @@ def ground_track_figure(record):
     return fig
 
 
+def _last_orbits(record):
+    """Mask of the samples in the station-keeping window (meta), else the second half."""
+    t = np.asarray(record.t_s, dtype=float)
+    sk = (record.meta or {}).get("station_keeping") or {}
+    t0 = sk.get("window_from_s", 0.5 * (t[0] + t[-1]) if len(t) else 0.0)
+    return t >= t0
+
+
+def station_axes(ax_xy, ax_z, record, label: str, color: str, *, predicted: bool = True):
+    """Draw a record's drogue over its last orbits relative to the target: ground track (east,
+    north) and altitude against time, with the target and, when the record carries it, the
+    periodic solution's drogue path and altitude band."""
+    sk = (record.meta or {}).get("station_keeping") or {}
+    target = np.asarray(sk.get("target_enu_m", (0.0, 0.0, 0.0)), dtype=float)
+    late = _last_orbits(record)
+    d = np.asarray(record.drogue_enu_m, dtype=float)[late]
+    t = np.asarray(record.t_s, dtype=float)[late]
+    mean = d.mean(axis=0)
+    off = float(np.hypot(*(mean[:2] - target[:2])))
+    ax_xy.plot(d[:, 0], d[:, 1], color=color, lw=0.8, label=f"{label} (mean {off:.1f} m from target)")
+    ax_xy.plot(*mean[:2], "+", color=color, ms=10)
+    ax_z.plot(t, d[:, 2], color=color, lw=0.8, label=f"{label} (range {np.ptp(d[:, 2]):.1f} m)")
+    if predicted and "predicted_drogue_enu_m" in sk:
+        p = np.asarray(sk["predicted_drogue_enu_m"], dtype=float)
+        ax_xy.plot(np.append(p[:, 0], p[0, 0]), np.append(p[:, 1], p[0, 1]), "k--", lw=0.8, label="periodic solution")
+        ax_z.axhspan(p[:, 2].min(), p[:, 2].max(), color="0.85", label="periodic solution's range")
+    ax_xy.plot(*target[:2], "rx", ms=10, mew=2, label="target")
+    ax_z.axhline(target[2], color="r", lw=0.8, ls=":", label="target altitude")
+
+
+def station_keeping_figure(records: dict):
+    """Side by side per record (label -> FlightRecord): the drogue's ground track over the last
+    orbits about the target (top) and its altitude (bottom); e.g. compensated beside uncompensated."""
+    k = len(records)
+    fig, axes = plt.subplots(2, k, figsize=(5.2 * k, 8.0), squeeze=False, gridspec_kw={"height_ratios": [3, 2]})
+    for j, (label, rec) in enumerate(records.items()):
+        ax_xy, ax_z = axes[0, j], axes[1, j]
+        station_axes(ax_xy, ax_z, rec, label, f"C{j}")
+        ax_xy.set_aspect("equal", adjustable="datalim")
+        ax_xy.set_xlabel("east, m")
+        ax_xy.set_ylabel("north, m")
+        ax_xy.set_title(f"{rec.aircraft}: {label}, drogue over the last orbits")
+        ax_z.set_xlabel("time, s")
+        ax_z.set_ylabel("drogue altitude, m")
+        for a in (ax_xy, ax_z):
+            a.grid(True, alpha=0.3)
+            a.legend(fontsize=7)
+    return fig
+
+
+def plot_station_keeping(records: dict, path) -> str:
+    """Write ``station_keeping_figure(records)`` to ``path``; returns it."""
+    fig = station_keeping_figure(records)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return str(path)
+
+
 def plot_flight(record, out_dir, *, prefix: str = "") -> list:
     """Time-history figures of a ``FlightRecord`` (data: ``flight_plot_data``); returns the paths.
 
@@ -423,4 +485,6 @@ def plot_flight(record, out_dir, *, prefix: str = "") -> list:
         ax.set_title(f"{name}: tow tension at the aircraft")
         ax.grid(True, alpha=0.3)
         save(fig, "tension")
+    if (record.meta or {}).get("station_keeping"):
+        save(station_keeping_figure({"station keeping": record}), "station_keeping")
     return [str(x) for x in paths]

@@ -299,6 +299,13 @@ def optimize_in_wind(ac: AircraftSpec, cable_template: CableSpec, drogue: Drogue
         z_best = np.array(best[1])
         j, c, info = prob.evaluate(z_best)
         st = info["comp"].state
+        prev = stages[-1] if stages and stages[-1].feasible else None
+        if prev is not None and j > prev.j_m:
+            # no improvement on the previous stage (its optimum re-evaluated here can differ by the
+            # compensation's 1 m altitude tolerance): keep it, the extra freedom at zero
+            stages.append(WindStage(stage, dict(prev.variables), prev.j_m, prev.excursion_radius_m, prev.altitude_range_m,
+                                    dict(prev.margins), True, prob.evaluations - ev0, time.perf_counter() - t0))
+            continue
         stages.append(WindStage(stage, prob.values_of(z_best), j, st.excursion_radius_m, st.altitude_range_m,
                                 dict(zip(prob.constraint_names(), map(float, c))), True, prob.evaluations - ev0,
                                 time.perf_counter() - t0))

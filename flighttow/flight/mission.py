@@ -469,6 +469,12 @@ def fly_mission(mission: Mission, *, progress=None, log=None) -> MissionResult:
     wall = time.perf_counter() - t0
     out_dir = m.output_dir
     out_dir.mkdir(parents=True, exist_ok=True)
+    t_from = _window_start(m, rec, setup)
+    if comp is not None:
+        st = comp.state
+        rec.meta["station_keeping"] = {"target_enu_m": [float(v) for v in comp.target_enu_m], "window_from_s": t_from,
+                                       "period_s": comp.path.period_s,
+                                       "predicted_drogue_enu_m": st.drogue_enu_m[:-1].tolist()}
     rec_path = out_dir / "flight.npz"
     rec.save(rec_path)
     plots = []
@@ -476,7 +482,6 @@ def fly_mission(mission: Mission, *, progress=None, log=None) -> MissionResult:
         from ..plots import plot_flight
 
         plots = plot_flight(rec, out_dir)
-    t_from = _window_start(m, rec, setup)
     sv = steady_values(rec, t_from)
     steady = orbit_rows(sv, cmd)
     res = MissionResult(m, rec, {}, steady, t_from, {}, start_equilibrium=eq if steq is None else steq)

@@ -185,8 +185,16 @@ def write_flight_rrd(record, path, *, cable_rate_hz: float = 5.0, trail_s: float
 
     cmd = record.commanded or {}
     if "radius_m" in cmd and "altitude_m" in cmd and np.isfinite(cmd["radius_m"]):
-        rec.log("world/commanded_circle", rr.LineStrips3D([_circle(float(cmd["radius_m"]), float(cmd["altitude_m"]))],
+        centre = np.array([*cmd.get("centre_enu_m", (0.0, 0.0))[:2], 0.0], dtype=float)
+        rec.log("world/commanded_circle", rr.LineStrips3D([_circle(float(cmd["radius_m"]), float(cmd["altitude_m"])) + centre],
                                                           colors=[(250, 200, 0)]), static=True)
+    sk = (record.meta or {}).get("station_keeping")
+    if sk:
+        # station keeping in wind: the target and the periodic solution's drogue path
+        rec.log("world/target", rr.Points3D([sk["target_enu_m"]], colors=[(255, 60, 60)], radii=[3.0]), static=True)
+        pred = np.asarray(sk["predicted_drogue_enu_m"], dtype=float)
+        rec.log("world/predicted_drogue_path", rr.LineStrips3D([np.vstack([pred, pred[:1]])], colors=[(60, 200, 255)]),
+                static=True)
 
     # cable, drogue
     drogue = np.asarray(record.drogue_enu_m, dtype=float)
