@@ -44,7 +44,8 @@ each iterate costing one period integration:
   leaves them (measured: |G| stuck at 20-40 at n = 200).
 * "newton-krylov": Newton on (1), (M - I) dz = -G with the monodromy M = dP/dx_0 by restarted
   GMRES (restart 40), M v ~ (P(z + eps v) - P(z)) / eps with |eps v| = ``FD_EPS`` = 1e-2 (a
-  secant across the kinks of P: in wind segments go slack and taut again during the period),
+  secant across the kinks of P: segments of the iterates, and at small n of the periodic state
+  itself, go slack and taut again during the period),
   inexact (eta_k = min(0.1, max(0.5 (|G_k| / |G_{k-1}|)^2, 1e-4))), trial points restrained
   as above, backtracking on |G|_2, and ``PICARD_FALLBACK`` plain periods after a failed line
   search.
@@ -134,7 +135,12 @@ drogue modes no longer oscillate), stable. In calm air (n = 200) the leading pai
 stiff axial zig-zag modes near 2 c / L_s (nondimensional frequency ~6370) are lightly damped
 (|exp(lambda T)| = 0.40, 0.28, 0.22, ...: 186 of the 1200 multipliers exceed 0.01), but the
 integrator's discrete map at h omega_max = 1.8 damps them more (0.32 for the first), and in wind
-none of them is among the six largest.
+none of them is among the six largest. The n = 200 periodic state in wind stays taut (smallest
+tension 7.8 N, at the drogue end); k = 6 and k = 8 (ncv 30, 123 products) give the same leading
+five. At n = 14-20 the periodic state has slack segments (tensions 0-8 N along most of the cable
+at one phase), P is only piecewise smooth there, and beyond the two leading multipliers (0.926,
+0.917 at n = 14, robust) the estimates depend on the difference step and direction (the third:
+0.60 by Arnoldi, 0.41 from the dense difference monodromy).
 
 At n = 10 in wind there is no stable period-1 state (plain integration and Anderson both
 wander at |G| ~ 1e-5 for 1500 periods); n = 14, 20, 30, 100 and 200 converge.
@@ -161,8 +167,9 @@ from .tow_path import TowPath
 FD_EPS = 1e-2
 """Difference step of the Newton methods' monodromy products, |eps v|_2 in scaled units (0.01 L_s).
 
-The period map has kinks (in wind, segments go slack and taut again during the period: at
-n = 20 the periodic state has tensions of 0-8 N along most of the cable at one phase). At
+The period map has kinks (in wind, segments go slack and taut again during the period: in
+the iterates far from the solution, and at n = 20 in the periodic state itself, which has
+tensions of 0-8 N along most of the cable at one phase). At
 steps of 1e-5..1e-3 the difference quotients change by tens of per cent with the step and
 GMRES stalls; a step of 1e-2 acts as a secant across the kinks and Newton converges (n = 200,
 5 iterations); near the calm, smooth solution any step from 1e-7 to 1e-2 works."""
