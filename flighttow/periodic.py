@@ -107,7 +107,9 @@ ground-fixed circle about the origin, 180 caller steps per period, JIT compiled 
                                           GMRES 1 / 23 / 1 / 9 / 7 iterations)
               picard, no coarse level:    32-34 s, 260 period maps
               one period map:             95-130 ms (22 300 substeps of 1.21 ms)
-              6 Floquet multipliers:      5-9 s, 44-59 monodromy products (ARPACK, ncv 20)
+              4 Floquet multipliers:      2.0 s, 19 monodromy products (ARPACK, ncv 12; the default)
+              6 Floquet multipliers:      4.4-9 s, 44-59 products (ncv 20; the 6th, ~0.03, sits in
+                                          a cluster and converges slowly)
 
 and at n = 20 (a period 1.5-3 ms): anderson 25 period maps, picard 233, newton-krylov 240
 (its line searches fail far from the solution and it falls back to plain periods),
@@ -816,7 +818,9 @@ def floquet_multipliers(pm: PeriodMap, x: np.ndarray, px: np.ndarray | None = No
     """The ``k`` Floquet multipliers of largest modulus at the periodic state ``x`` (Arnoldi).
 
     ARPACK (``eigs``, which="LM") on the scaled monodromy D^-1 M D (same eigenvalues), applied
-    by forward differences of the period map; ``px`` = P(x) saves one period integration.
+    by forward differences of the period map (step ``FLOQUET_EPS``); ``px`` = P(x) saves one
+    period integration. ``ncv`` (Arnoldi basis size) defaults to 12 for k <= 4, else
+    max(2 k + 8, 20).
     """
     t0 = time.perf_counter()
     D = pm.scale
@@ -837,7 +841,9 @@ def floquet_multipliers(pm: PeriodMap, x: np.ndarray, px: np.ndarray | None = No
     size = z.size
     k = min(k, size - 2)
     op = spla.LinearOperator((size, size), matvec=matvec, dtype=float)
-    ncv = min(size, max(2 * k + 8, 20) if ncv is None else ncv)
+    if ncv is None:  # measured at n = 200 in wind: k = 4, ncv 12: 19 products; k = 6, ncv 20: 44-59
+        ncv = 12 if k <= 4 else max(2 * k + 8, 20)
+    ncv = min(size, ncv)
     rng = np.random.default_rng(0)
     vals = spla.eigs(op, k=k, which="LM", tol=tol, ncv=ncv, maxiter=50, v0=rng.standard_normal(size), return_eigenvectors=False)
     vals = vals[np.argsort(-np.abs(vals))]
@@ -867,7 +873,7 @@ def solve_periodic(
     pre_tol: float = 2.0,
     tol: float = 1e-8,
     samples: int = 180,
-    floquet: int = 6,
+    floquet: int = 4,
     floquet_tol: float = 1e-6,
     substep_max_s: float | None = None,
     max_newton: int = 12,

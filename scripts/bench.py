@@ -24,7 +24,7 @@ at 0 m). For every n it times
   steady wind with ``flighttow.periodic.solve_periodic`` (the light aircraft's default orbit of
   /work/shared/notes/wind.md: r = 229.17 m, omega = 0.23267 rad/s, d = 1.303 mm, 3 km Spectra,
   10 kg / 2 m^2 drogue, 5 m/s toward +x, ground-fixed circle about the origin), JIT excluded;
-  then, separately, the 6 leading Floquet multipliers; ``--periodic-compare`` adds Anderson,
+  then, separately, the 4 leading Floquet multipliers; ``--periodic-compare`` adds Anderson,
   Newton-Krylov and plain long-integration (Picard) solves of the same case straight from the
   calm start, without the coarse level (~50 s more);
   ``--no-periodic`` skips the row.
@@ -245,7 +245,7 @@ def bench_periodic(*, compare: bool, log) -> dict:
     row["period_map_s"] = best_time(lambda: pm0.run(best.x0), repeat=3, min_s=0.2)
     pm = PeriodMap(model, path, steps=ps.t_s.size - 1)
     t0 = time.perf_counter()
-    fl = floquet_multipliers(pm, ps.x0, k=6)
+    fl = floquet_multipliers(pm, ps.x0, k=4)
     row["floquet_s"] = time.perf_counter() - t0
     row["floquet_matvecs"] = fl.matvecs
     row["multipliers_abs"] = [float(abs(m)) for m in fl.multipliers]
@@ -253,7 +253,7 @@ def bench_periodic(*, compare: bool, log) -> dict:
     for key in ("drogue_mean_enu_m", "excursion_radius_m", "altitude_range_m", "top_tension_min_n",
                 "top_tension_max_n", "first_harmonic_cos_sin_m"):
         row[key] = summary[key]
-    log(f"  periodic n=200: Floquet (6 multipliers) {row['floquet_s']:.2f} s, {fl.matvecs} products")
+    log(f"  periodic n=200: Floquet (4 multipliers) {row['floquet_s']:.2f} s, {fl.matvecs} products")
     return row
 
 
@@ -408,7 +408,7 @@ def main(argv=None) -> int:
                         for m in ("anderson-direct", "newton-krylov", "picard") if m in p)
         print(f"periodic n=200: {p['periodic_s']:.2f} s (anderson, levels {p['anderson']['levels']}: "
               f"{p['anderson']['level_period_maps']} period maps; one n=200 period {1e3 * p['period_map_s']:.0f} ms"
-              f"{extra}); Floquet 6 multipliers {p['floquet_s']:.2f} s")
+              f"{extra}); Floquet 4 multipliers {p['floquet_s']:.2f} s")
     for name, t in result["targets_n200"].items():
         bound = f"<= {t['max']}" if "max" in t else f">= {t['min']}"
         print(f"target n=200 {name}: {_fmt(t['value'], '.3g')} ({bound}) -> "
