@@ -92,6 +92,8 @@ Tests (tests/test_periodic.py)
   an elliptic, tilted, phase-modulated path; Picard agrees with Anderson, and its measured
   contraction per period equals the largest Floquet multiplier (2 %); coarse-to-fine (n = 34 ->
   100) equals the direct solve;
+* symmetries: a clockwise path in a north wind is the mirror image of the counter-clockwise
+  one in an east wind; a path drifting at u in a wind w is the fixed path in the wind w - u;
 * ``TowPath``: analytic derivatives against central differences, the calm circle equals
   ``CircularTowpoint`` bit for bit, validation messages.
 
@@ -143,6 +145,12 @@ five. At n = 14-20 the periodic state has slack segments (tensions 0-8 N along m
 at one phase), P is only piecewise smooth there, and beyond the two leading multipliers (0.926,
 0.917 at n = 14, robust) the estimates depend on the difference step and direction (the third:
 0.60 by Arnoldi, 0.41 from the dense difference monodromy).
+
+Other cases at n = 200 (default solver, 4 multipliers included): 10 m/s: 9.3 s, 26 + 34 period
+maps, drogue mean (2421, 89, 1354) m, excursion 70.6 m, tension 26-1646 N, segments slack
+at times, |mu| 0.880; shear exponent 1/7 with 5 m/s at 10 m: 11.9 s, (2447, 91, 1396) m,
+|mu| 0.887; 1 m/s: 4.9 s, (169, 16, 6) m, excursion 1.6 m; clockwise in a north wind: the
+mirror image, 3.4 s; drift 3 m/s in 5 m/s: the 2 m/s row exactly, 3.4 s.
 
 At n = 10 in wind there is no stable period-1 state (plain integration and Anderson both
 wander at |G| ~ 1e-5 for 1500 periods); n = 14, 20, 30, 100 and 200 converge.

@@ -303,3 +303,26 @@ def test_solve_periodic_rejects_bad_options(calm20, kwargs, text):
     _, path = calm20
     with pytest.raises(ValueError, match=text):
         solve_periodic(CableModel.from_specs(cable(), DROGUE), path, **kwargs)
+
+
+def test_mirror_symmetry_clockwise_path_in_a_north_wind(wind20):
+    """Reflecting y -> -y and turning by -90 deg maps (counter-clockwise, wind toward +x) onto
+    (clockwise, wind toward -y): drogue mean (x, y, z) -> (-y, -x, z), same excursion and tensions."""
+    model, path, ps = wind20
+    mirrored = solve_periodic(CableModel.from_specs(cable(), DROGUE, (0.0, -5.0, 0.0)), path.with_(direction=-1), floquet=0)
+    x, y, z = ps.drogue_mean_enu_m
+    np.testing.assert_allclose(mirrored.drogue_mean_enu_m, [-y, -x, z], atol=1e-4)
+    assert mirrored.excursion_radius_m == pytest.approx(ps.excursion_radius_m, rel=1e-6)
+    assert mirrored.top_tension_max_n == pytest.approx(ps.top_tension_max_n, rel=1e-6)
+    assert mirrored.top_tension_min_n == pytest.approx(ps.top_tension_min_n, rel=1e-6)
+
+
+def test_drifting_path_sees_only_the_relative_wind(calm20):
+    """Wind 5 m/s behind a circle drifting at 3 m/s = wind 2 m/s behind the fixed circle (path frame)."""
+    _, path = calm20
+    a = solve_periodic(CableModel.from_specs(cable(), DROGUE, (5.0, 0.0, 0.0)), path.with_(drift_east_m_s=3.0), floquet=0)
+    b = solve_periodic(CableModel.from_specs(cable(), DROGUE, (2.0, 0.0, 0.0)), path, floquet=0)
+    np.testing.assert_allclose(a.drogue_mean_enu_m, b.drogue_mean_enu_m, atol=1e-4)
+    assert a.excursion_radius_m == pytest.approx(b.excursion_radius_m, rel=1e-5)
+    assert a.altitude_range_m == pytest.approx(b.altitude_range_m, rel=1e-5)
+    np.testing.assert_allclose(a.tensions_n, b.tensions_n, rtol=1e-5, atol=1e-3)
