@@ -353,7 +353,11 @@ class PeriodicState:
     Samples (``samples`` + 1 times from 0 to T inclusive): ``t_s``, ``towpoint_enu_m``,
     ``nodes_enu_m`` (m+1, n, 3), ``velocities_enu_m_s`` (m+1, n, 3), ``tensions_n`` (m+1, n).
     Statistics exclude the repeated endpoint and, for a drifting path, are taken in the frame
-    moving with the path's centre (``drift_m_s`` t subtracted).
+    moving with the path's centre (``drift_m_s`` t subtracted). ``x0``: the periodic state at
+    t = 0 (6n,); ``residual``: |G(x0)|_inf scaled (module docstring); ``iterations``: of the
+    final level; ``period_maps``: every period integrated (all levels, the recorded period and
+    the Floquet products); ``wall_s``: all of it (``floquet.wall_s`` the multipliers' share);
+    ``history``: one dict per level (n, iterations, residual, period_maps, substep_s, trace).
     """
 
     path: TowPath
