@@ -326,3 +326,25 @@ def test_drifting_path_sees_only_the_relative_wind(calm20):
     assert a.excursion_radius_m == pytest.approx(b.excursion_radius_m, rel=1e-5)
     assert a.altitude_range_m == pytest.approx(b.altitude_range_m, rel=1e-5)
     np.testing.assert_allclose(a.tensions_n, b.tensions_n, rtol=1e-5, atol=1e-3)
+
+
+def test_restrain_keeps_reference_lengths_and_new_directions(calm20):
+    from flighttow.periodic import restrain
+
+    eq, path = calm20
+    model = CableModel.from_specs(cable(), DROGUE)
+    ref = calm_start(model, path)
+    n = model.n
+    rng = np.random.default_rng(3)
+    new = ref + np.concatenate([rng.normal(0.0, 0.5, 3 * n), rng.normal(0.0, 0.1, 3 * n)])
+    out = restrain(new, ref, path.state(0.0)[0])
+    tow = path.state(0.0)[0][None, :]
+    chain = lambda x: np.vstack([x[: 3 * n].reshape(n, 3), tow])  # noqa: E731
+    d_out, d_new, d_ref = (np.diff(chain(x), axis=0) for x in (out, new, ref))
+    np.testing.assert_allclose(np.linalg.norm(d_out, axis=1), np.linalg.norm(d_ref, axis=1), rtol=1e-12)
+    u_out = d_out / np.linalg.norm(d_out, axis=1)[:, None]
+    u_new = d_new / np.linalg.norm(d_new, axis=1)[:, None]
+    np.testing.assert_allclose(u_out, u_new, atol=1e-12)
+    np.testing.assert_array_equal(out[3 * n :], new[3 * n :])
+    # the stretch, hence the tension profile, is the reference's although the shape moved
+    assert np.abs(out[: 3 * n] - new[: 3 * n]).max() > 0.1
