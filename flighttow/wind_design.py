@@ -9,11 +9,16 @@ motion easy to place:
   law in z), so moving the whole path by (dx, dy) moves the periodic state, and the drogue's
   mean, by exactly (dx, dy). The centre that puts the mean on a target ground point is
   c = c_0 + (target - mean_0), one periodic solve;
-* **altitude**: lowering the path by dh lowers the drogue by about dh (not exactly: the air
-  density and, with shear, the wind change with altitude), so the tow-point altitude that puts
-  the drogue's mean altitude on the target is found by a secant iteration on
+* **altitude**: lowering the path by dh lowers the drogue by about dh in a uniform wind (not
+  exactly: the air density changes with altitude), so the tow-point altitude that puts the
+  drogue's mean altitude on the target is found by a secant iteration on
   f(h) = z_mean(h) - z_target, each step one periodic solve started from the previous state
-  moved by the step.
+  moved by the step, safeguarded by bisection once the root is bracketed. In a sheared wind
+  f is far from linear: the light baseline in 5 (z / 10 m)^0.14 m/s puts its drogue at 1391,
+  658, -174 and -588 m for tow points at 2868, 2200, 2000 and 1800 m (n = 40, measured), as
+  the drogue sinks into the slow air near the ground; between tow points at 1898.9 and 1899.7 m
+  its mean jumps from -398 to +265 m (two branches of periodic states), so no tow-point
+  altitude holds it at 0 m there: ``compensate`` says so (ValueError) instead of iterating on.
 
 The aircraft holds its airspeed V_a while it tracks the ground-fixed circle (the orbit
 autopilot), so its ground speed varies round the circle: on a circle of radius r with tangent
@@ -120,13 +125,16 @@ class Compensation:
 
 
 def compensate(model, path0: TowPath, target_enu_m=(0.0, 0.0, 0.0), *, altitude_tol_m: float = 1.0,
-               max_iter: int = 6, solve=None, log=None, **solve_options) -> Compensation:
+               max_iter: int = 12, fold_m: float = 2.0, solve=None, log=None, **solve_options) -> Compensation:
     """Move ``path0`` (centre and altitude) so that the drogue's periodic mean sits on the target.
 
     ``model``: the ``CableModel`` in its wind; ``solve(model, path, x0) -> PeriodicState``
     (default ``flighttow.periodic.solve_periodic`` with ``solve_options``). Horizontal: exact by
-    translation; altitude: secant iteration to ``altitude_tol_m``. Raises SolverError when the
-    altitude iteration does not converge in ``max_iter`` solves.
+    translation; altitude: secant iteration to ``altitude_tol_m``, bisection once bracketed.
+    Raises ValueError (naming drogue-altitude) when the bracket shrinks below ``fold_m`` with the
+    drogue's mean still far above on one side and below on the other (a jump between two
+    branches of periodic states: no path reaches that target), SolverError when the iteration
+    does not converge in ``max_iter`` solves.
     """
     import time
 
@@ -136,16 +144,45 @@ def compensate(model, path0: TowPath, target_enu_m=(0.0, 0.0, 0.0), *, altitude_
         from .periodic import solve_periodic
 
         def solve(m, p, x0):
-            """One periodic solve (warm-started from x0 when given)."""
-            return solve_periodic(m, p, x0=x0, **solve_options)
+            """One periodic solve, from x0 when given; if that fails, from the calm start, and then
+            by plain periods (Picard: slow but it converged where the accelerated solvers stalled,
+            e.g. with the drogue near the ground in a sheared wind, measured)."""
+            tries = ([{"x0": x0}] if x0 is not None else []) + [{}, {"method": "picard", "max_periods": 400}]
+            for k, extra in enumerate(tries):
+                try:
+                    return solve_periodic(m, p, **{**solve_options, **extra})
+                except SolverError:
+                    if k == len(tries) - 1:
+                        raise
 
     target = np.asarray(target_enu_m, dtype=float)
     path, x0 = path0, None
     hist = []
     h_prev = f_prev = None
+    lo = hi = None  # tow-point altitudes known to put the drogue below / above the target
+    f_lo = f_hi = None
+    good = None     # (path, state) of the last solve that succeeded, moved onto the target horizontally
     for it in range(max_iter):
         t0 = time.perf_counter()
-        st = solve(model, path, x0)
+        try:
+            st = solve(model, path, x0)
+        except SolverError:
+            if good is None:
+                raise
+            # no periodic state found there (e.g. the drogue far down in a sheared wind's slow
+            # air): step back halfway towards the last altitude that had one
+            h_bad = path.altitude_m
+            hist.append({"altitude_m": h_bad, "failed": True, "solve_s": time.perf_counter() - t0})
+            if log:
+                log(f"compensation {it}: no periodic state at tow point altitude {h_bad:.1f} m; stepping back")
+            g_path, g_st = good
+            if f_prev > 0:
+                lo = h_bad if lo is None else max(lo, h_bad)
+            else:
+                hi = h_bad if hi is None else min(hi, h_bad)
+            h_new = 0.5 * (h_bad + g_path.altitude_m)
+            path, x0 = g_path.with_(altitude_m=h_new), shifted_state(g_st.x0, 0.0, 0.0, h_new - g_path.altitude_m)
+            continue
         mean = st.drogue_mean_enu_m
         f = float(mean[2] - target[2])
         # horizontal: exact translation of this state's mean onto the target
@@ -161,9 +198,23 @@ def compensate(model, path0: TowPath, target_enu_m=(0.0, 0.0, 0.0), *, altitude_
             st = _translated(st, moved, dx, dy)
             return Compensation(moved, st, target, hist)
         h = path.altitude_m
+        if f > 0:
+            if hi is None or h < hi:
+                hi, f_hi = h, f
+        elif lo is None or h > lo:
+            lo, f_lo = h, f
+        if lo is not None and hi is not None and f_lo is not None and f_hi is not None and hi - lo < fold_m:
+            raise ValueError(
+                f"drogue-altitude: no tow-point altitude puts the drogue's mean at {target[2]:g} m in this wind: between tow "
+                f"points at {lo:.1f} and {hi:.1f} m its periodic mean altitude jumps from {target[2] + f_lo:.0f} to "
+                f"{target[2] + f_hi:.0f} m (two branches of periodic states: the drogue held up by the wind, or sunk "
+                "into the slower air near the ground); choose a target outside that gap")
         step = -f if f_prev is None or f == f_prev else -f * (h - h_prev) / (f - f_prev)
         step = float(np.clip(step, -0.5 * max(h, 1.0), 0.5 * max(h, 1.0)))
+        if lo is not None and hi is not None and not lo < h + step < hi:
+            step = 0.5 * (lo + hi) - h  # the secant left the bracket: bisect
         h_prev, f_prev = h, f
+        good = (moved, _translated(st, moved, dx, dy))
         path = moved.with_(altitude_m=h + step)
         x0 = shifted_state(st.x0, dx, dy, step)
     raise SolverError(f"compensation: drogue mean altitude still {f:+.1f} m off the target after {max_iter} periodic solves")

@@ -28,7 +28,7 @@ use a reduced cable of ``design_masses`` lumped masses (40 by default: at the li
 calm optimum in a 5 m/s wind the n = 40 excursion radius and altitude range are within 1 % of
 n = 200's, measured: 26.16 / 105.8 m against 26.33 / 105.4 m); the optimum is then re-solved
 with the cable's own masses, and its numbers, limits and Floquet multipliers are the ones
-reported.
+reported (the reduced optimum keeps ``REDUCED_SAFETY`` = 0.5 % of every limit in hand for that).
 
 No path meets the limits (even the start, the calm optimum with its margin, moved onto the
 target): ``feasible = False`` with the limits that fail; a wind at or above the airspeed:
@@ -58,6 +58,10 @@ _VARS = {
     "altitude": ("altitude_cos", "altitude_sin"),
     "speed": ("speed_sin", "speed_cos"),
 }
+REDUCED_SAFETY = 0.005
+"""Margin (fraction of each limit) the reduced-cable optimum keeps, so that the re-solve with the
+full cable still meets the limits: the light aircraft in 10 m/s, designed on the limit at n = 40,
+exceeded its power limit by 0.26 % at n = 200 (measured)."""
 CONSTRAINT_TOL = 1e-3
 """A limit whose margin at the optimum is below this fraction counts as active."""
 
@@ -280,11 +284,12 @@ def optimize_in_wind(ac: AircraftSpec, cable_template: CableSpec, drogue: Drogue
         prob.cache.clear()
         z0 = np.array([prob.base[k] / prob.scale[k] for k in prob.names])
         ev0 = prob.evaluations
-        cons = [{"type": "ineq", "fun": (lambda z, i=i: prob.evaluate(z)[1][i])} for i in range(len(prob.constraint_names()))]
+        cons = [{"type": "ineq", "fun": (lambda z, i=i: prob.evaluate(z)[1][i] - REDUCED_SAFETY)}
+                for i in range(len(prob.constraint_names()))]
         res = minimize(lambda z: prob.evaluate(z)[0], z0, method="COBYLA", constraints=cons,
                        options={"rhobeg": 0.05, "maxiter": max_ev, "tol": 1e-3})
         # the best feasible point met (COBYLA's last iterate may sit slightly outside)
-        best = min(((j, k) for k, (j, c, _) in prob.cache.items() if np.all(c >= -1e-6)), default=None)
+        best = min(((j, k) for k, (j, c, _) in prob.cache.items() if np.all(c >= REDUCED_SAFETY - 1e-6)), default=None)
         if best is None:
             j0, c0, info0 = prob.evaluate(z0)
             names = prob.constraint_names()
