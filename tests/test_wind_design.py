@@ -81,3 +81,20 @@ def test_compensation_puts_the_drogue_mean_on_the_target(small):
     assert comp.path.centre_east_m < -500.0                    # moved upwind (the wind blows toward +x)
     assert comp.path.altitude_m < path0.altitude_m - 100.0     # lowered: the wind lifts the drogue
     assert len(comp.history) <= 4
+
+
+@pytest.mark.slow
+def test_sheared_wind_at_the_ground_has_no_compensated_path():
+    """5 (z / 10 m)^0.14 m/s at the light baseline (n = 40): the drogue's periodic mean altitude
+    jumps across 0 m between two branches (held up by the wind / sunk into the slow air near the
+    ground), so compensation must refuse the target with a message naming drogue-altitude, and a
+    target above the gap (500 m) must be reached."""
+    cable, drogue = CableSpec(diameter_m=1.303e-3, n_masses=40), DrogueSpec()
+    eq = solve_equilibrium(cable, drogue, R, W, 0.0)
+    model = CableModel.from_specs(cable, drogue, (5.0, 0.0, 0.0), wind_shear_exponent=0.14, wind_ref_altitude_m=10.0)
+    w = 5.0 * (eq.towpoint_altitude_m / 10.0) ** 0.14
+    path0 = airspeed_circle(R, VA, eq.towpoint_altitude_m, (w, 0.0))
+    with pytest.raises(ValueError, match="drogue-altitude: no tow-point altitude puts the drogue's mean at 0 m"):
+        compensate(model, path0, (0.0, 0.0, 0.0), floquet=0)
+    comp = compensate(model, path0, (0.0, 0.0, 500.0), floquet=0)
+    assert abs(comp.altitude_error_m) <= 1.0 and comp.offset_from_target_m < 1e-6
