@@ -621,24 +621,7 @@ def newton_krylov(pm: PeriodMap, x0: np.ndarray, *, tol: float = 1e-8, max_newto
         eta = 0.1 if res_prev is None else min(0.1, max(0.5 * (res / res_prev) ** 2, 1e-4))
         eta = max(eta, 0.1 * tol * math.sqrt(gz.size) / max(gn, 1e-300))
         dz, _code, its = _gmres(matvec, -gz, min(eta, 0.5), restart, max_restarts)
-        lam = 1.0
-        accepted = False
-        for _ in range(6):
-            xt = x + lam * D * dz
-            if project:
-                xt = restrain(xt, px - pm.shift, pm.tow_p[0])
-            try:
-                pt = pm.run(xt)
-            except SimulationError:
-                lam *= 0.5
-                continue
-            gt = pt - pm.shift - xt
-            rt = pm.scaled_norm(gt)
-            mt = float(np.linalg.norm(gt / D))
-            if mt < (1.0 - 1e-4 * lam) * gn or rt < tol:
-                accepted = True
-                break
-            lam *= 0.5
+        accepted, lam, xt, pt, gt, rt = _line_search(pm, x, dz, px, gn, tol, project)
         if not accepted:
             # globalisation by the dynamics: a few plain periods, then Newton again
             x = px - pm.shift
@@ -657,6 +640,31 @@ def newton_krylov(pm: PeriodMap, x0: np.ndarray, *, tol: float = 1e-8, max_newto
         if log:
             log(f"  newton {it}: |G| = {res:.3e} (GMRES {its}, step {lam:g}, period maps {pm.calls})")
     return x, res, it, px, tuple(history)
+
+
+def _line_search(pm: PeriodMap, x, dz, px, g_norm: float, tol: float, project: bool):
+    """Backtracking on the Newton step x + lam D dz (lam = 1, 1/2, ... six times) until the scaled
+    residual falls by the Armijo factor (1 - 1e-4 lam) or below ``tol``; ``project`` restores the
+    segment lengths of each trial point (``restrain``). Returns (accepted, lam, x_t, P(x_t), G_t, |G_t|)."""
+    D = pm.scale
+    lam = 1.0
+    xt = pt = gt = None
+    rt = math.inf
+    for _ in range(6):
+        xt = x + lam * D * dz
+        if project:
+            xt = restrain(xt, px - pm.shift, pm.tow_p[0])
+        try:
+            pt = pm.run(xt)
+        except SimulationError:
+            lam *= 0.5
+            continue
+        gt = pt - pm.shift - xt
+        rt = pm.scaled_norm(gt)
+        if float(np.linalg.norm(gt / D)) < (1.0 - 1e-4 * lam) * g_norm or rt < tol:
+            return True, lam, xt, pt, gt, rt
+        lam *= 0.5
+    return False, lam, xt, pt, gt, rt
 
 
 def newton_dense(pm: PeriodMap, x0: np.ndarray, *, tol: float = 1e-8, max_newton: int = 12, fd_eps: float = FLOQUET_EPS,
@@ -682,22 +690,7 @@ def newton_dense(pm: PeriodMap, x0: np.ndarray, *, tol: float = 1e-8, max_newton
             zj[j] += eps
             m[:, j] = (pm.run(D * zj) / D - pz) / eps
         dz = np.linalg.solve(m - np.eye(z.size), -g / D)
-        lam, accepted = 1.0, False
-        for _ in range(6):
-            xt = x + lam * D * dz
-            if project:
-                xt = restrain(xt, px - pm.shift, pm.tow_p[0])
-            try:
-                pt = pm.run(xt)
-            except SimulationError:
-                lam *= 0.5
-                continue
-            gt = pt - pm.shift - xt
-            rt = pm.scaled_norm(gt)
-            if np.linalg.norm(gt / D) < (1.0 - 1e-4 * lam) * np.linalg.norm(g / D) or rt < tol:
-                accepted = True
-                break
-            lam *= 0.5
+        accepted, lam, xt, pt, gt, rt = _line_search(pm, x, dz, px, float(np.linalg.norm(g / D)), tol, project)
         if not accepted:
             x = px - pm.shift
             for _ in range(PICARD_FALLBACK - 1):
