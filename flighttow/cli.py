@@ -76,10 +76,17 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:
         print(f"flighttow {args.command}: interrupted", file=sys.stderr)
         return 130
-    if getattr(args, "json", False):
-        print(json.dumps(result, default=_json_default, allow_nan=True))
-    else:
-        print(args.table(result))
+    try:
+        if getattr(args, "json", False):
+            print(json.dumps(result, default=_json_default, allow_nan=True))
+        else:
+            print(args.table(result))
+        sys.stdout.flush()
+    except BrokenPipeError:
+        # the reader closed the pipe (e.g. `| head`): not an error of the command
+        import os as _os
+
+        _os.dup2(_os.open(_os.devnull, _os.O_WRONLY), sys.stdout.fileno())
     return 0
 
 
