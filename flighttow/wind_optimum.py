@@ -63,7 +63,8 @@ REDUCED_SAFETY = 0.005
 full cable still meets the limits: the light aircraft in 10 m/s, designed on the limit at n = 40,
 exceeded its power limit by 0.26 % at n = 200 (measured)."""
 CONSTRAINT_TOL = 1e-3
-"""A limit whose margin at the optimum is below this fraction counts as active."""
+"""Tolerance on the limits at the re-solved optimum; a limit whose margin there is below
+REDUCED_SAFETY + CONSTRAINT_TOL counts as active (the optimiser pushed against it)."""
 
 
 @dataclass
@@ -325,7 +326,7 @@ def optimize_in_wind(ac: AircraftSpec, cable_template: CableSpec, drogue: Drogue
     chosen = min(good, key=lambda s: s.j_m)
     j, c, info = prob._evaluate(chosen.variables, n=cable_template.n_masses, floquet=6)
     names = prob.constraint_names()
-    active = tuple(names[i] for i in range(len(c)) if c[i] < CONSTRAINT_TOL)
+    active = tuple(names[i] for i in range(len(c)) if c[i] < REDUCED_SAFETY + CONSTRAINT_TOL)
     feasible = bool(np.all(c >= -CONSTRAINT_TOL))
     reason = None if feasible else ("the re-solve with the full cable exceeds " +
                                     ", ".join(f"{names[i]} by {-c[i]:.3g}" for i in range(len(c)) if c[i] < -CONSTRAINT_TOL))
