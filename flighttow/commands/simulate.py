@@ -113,6 +113,9 @@ def _drogue_lines(res: dict) -> list[str]:
         extra = f" ({d['offset_downwind_m']:+.2f} m downwind, {d['offset_crosswind_m']:+.2f} m crosswind)"
     lines.append(f"  drogue: mean offset from the orbit centre {d['offset_from_centre_m']:.2f} m{extra}, "
                  f"excursion radius {d['excursion_radius_m']:.2f} m{tgt}")
+    if "station_keeping" in res:
+        lines.append(f"  drogue: mean {d['offset_from_target_m']:.2f} m from the target, mean altitude {d['altitude_mean_m']:.2f} m "
+                     f"(target {d['target_altitude_m']:g} m), altitude range {d['altitude_range_m']:.1f} m")
     if "drift_m_s" in d:
         lines.append(f"  drogue altitude {d['altitude_min_m']:.1f}..{d['altitude_max_m']:.1f} m; mean drift over the window "
                      f"({d['drift_m_s'][0]:+.3f}, {d['drift_m_s'][1]:+.3f}) m/s east, north (0 when settled)")
@@ -165,6 +168,11 @@ def _station_lines(res: dict) -> list[str]:
              f"  {'periodic state':<28} {'flown':>12} {'periodic':>12}"]
     for k, v in sk["rows"].items():
         lines.append(f"  {k:<28} {v['flown']:>12.4g} {v['predicted']:>12.4g}")
+    trim = sk["predicted"]["trim"]
+    if trim["violated"]:
+        over = ", ".join(f"{k} by {-100 * trim['margins'][k]:.1f} %" for k in trim["violated"])
+        lines.append(f"  the point-mass trim along the path exceeds the aircraft's limits at its worst phase ({over}): "
+                     "the flight trades speed and height there")
     return lines
 
 
