@@ -624,12 +624,8 @@ def newton_krylov(pm: PeriodMap, x0: np.ndarray, *, tol: float = 1e-8, max_newto
         accepted, lam, xt, pt, gt, rt = _line_search(pm, x, dz, px, gn, tol, project)
         if not accepted:
             # globalisation by the dynamics: a few plain periods, then Newton again
-            x = px - pm.shift
-            for _ in range(PICARD_FALLBACK - 1):
-                x = pm.run(x) - pm.shift
-            px = pm.run(x)
-            g = px - pm.shift - x
-            res_prev, res = None, pm.scaled_norm(g)
+            x, px, g, res = _plain_periods(pm, px)
+            res_prev = None
             history.append((it, res, its, pm.calls))
             if log:
                 log(f"  newton {it}: line search failed (GMRES {its}); {PICARD_FALLBACK} plain periods: |G| = {res:.3e}")
@@ -640,6 +636,17 @@ def newton_krylov(pm: PeriodMap, x0: np.ndarray, *, tol: float = 1e-8, max_newto
         if log:
             log(f"  newton {it}: |G| = {res:.3e} (GMRES {its}, step {lam:g}, period maps {pm.calls})")
     return x, res, it, px, tuple(history)
+
+
+def _plain_periods(pm: PeriodMap, px):
+    """``PICARD_FALLBACK`` plain periods from the period map's last image ``px`` (the Newton
+    methods' globalisation when a line search fails). Returns (x, P(x), G, |G|)."""
+    x = px - pm.shift
+    for _ in range(PICARD_FALLBACK - 1):
+        x = pm.run(x) - pm.shift
+    px = pm.run(x)
+    g = px - pm.shift - x
+    return x, px, g, pm.scaled_norm(g)
 
 
 def _line_search(pm: PeriodMap, x, dz, px, g_norm: float, tol: float, project: bool):
@@ -692,12 +699,7 @@ def newton_dense(pm: PeriodMap, x0: np.ndarray, *, tol: float = 1e-8, max_newton
         dz = np.linalg.solve(m - np.eye(z.size), -g / D)
         accepted, lam, xt, pt, gt, rt = _line_search(pm, x, dz, px, float(np.linalg.norm(g / D)), tol, project)
         if not accepted:
-            x = px - pm.shift
-            for _ in range(PICARD_FALLBACK - 1):
-                x = pm.run(x) - pm.shift
-            px = pm.run(x)
-            g = px - pm.shift - x
-            res = pm.scaled_norm(g)
+            x, px, g, res = _plain_periods(pm, px)
             history.append((it, res, 0, pm.calls))
             continue
         x, px, g, res = xt, pt, gt, rt
