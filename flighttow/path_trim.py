@@ -35,6 +35,8 @@ Limits at every sample (``trim.limit_margins`` with ``AircraftSpec.with_limits(m
 bank, C_L against C_Lmax, load factor, and power or thrust; the path is feasible when the
 smallest margin over all samples is non-negative.
 
+``trim_periodic`` applies it over one period of a periodic cable state (its path, its pull).
+
 Tests (tests/test_path_trim.py): the calm circle against ``trim_turn`` (an independent closed
 form, Eq. 43, plus its own Newton) at several tensions; a straight, level, unaccelerated
 flight in wind against the force balance (bank 0, thrust = drag, lift = weight); the force
@@ -169,3 +171,15 @@ def trim_along(ac: AircraftSpec, t_s, pos_enu_m, vel_enu_m_s, acc_enu_m_s2, wind
         load_factor=out["n"], thrust_n=out["ft"], power_w=out["pw"], margins=margins, worst=worst,
         violated=tuple(k for k, val in margins.items() if val < -1e-9), limit_margin=margin, residual=res_max,
     )
+
+
+def trim_periodic(ac: AircraftSpec, state, wind_at, *, limit_margin: float = 0.0) -> PathTrim:
+    """``trim_along`` over one period of a periodic cable state (``flighttow.periodic.PeriodicState``).
+
+    The path is ``state.path`` sampled at the state's times (the repeated endpoint left out), the
+    pull its ``tow_force_enu_n``, the air ``wind_at(z) -> (3,)`` ENU m/s at each sample's altitude.
+    """
+    t = state.t_s[:-1]
+    p, v, a = state.path.sample(t)
+    wind = np.array([wind_at(z) for z in p[:, 2]], dtype=float)
+    return trim_along(ac, t, p, v, a, wind, state.tow_force_enu_n[:-1], limit_margin=limit_margin)

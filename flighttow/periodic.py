@@ -389,6 +389,13 @@ class PeriodicState:
         """Tension at the tow point (m+1,) over one period."""
         return self.tensions_n[:, -1]
 
+    @property
+    def tow_force_enu_n(self) -> np.ndarray:
+        """Force (m+1, 3) the cable exerts on the tow point over one period: the top segment's
+        tension along it, from the tow point towards the top mass (minus the paper's T^(n))."""
+        top = self.nodes_enu_m[:, -1, :] - self.towpoint_enu_m
+        return self.top_tension_history_n[:, None] * top / np.linalg.norm(top, axis=1)[:, None]
+
     def _relative_drogue(self) -> np.ndarray:
         d = self.drogue_enu_m[:-1]
         return d - self.t_s[:-1, None] * self.path.drift_m_s[None, :]

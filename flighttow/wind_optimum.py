@@ -148,7 +148,7 @@ class _Problem:
         self.scale: dict = {}
         self.cache: dict = {}
         self.evaluations = 0
-        self._warm = None             # (centre_e, centre_n, altitude, x0) of the last good solve
+        self._warm = None             # (centre_e, centre_n, altitude, masses) of the last good solve
 
     def values_of(self, z) -> dict:
         """Physical variables from scaled ones (stage variables) and the base."""
@@ -184,7 +184,7 @@ class _Problem:
     def _evaluate(self, v: dict, *, n: int | None = None, floquet: int = 0):
         from .cable.model import CableModel
         from .errors import SolverError
-        from .path_trim import trim_along
+        from .path_trim import trim_periodic
         from .periodic import solve_periodic
         from .wind_design import airspeed_circle, compensate
 
@@ -194,7 +194,7 @@ class _Problem:
                                       wind_ref_altitude_m=self.z_ref)
         # the last good candidate's centre and altitude start the compensation (its state does not:
         # Newton from a neighbour's periodic state took ~10x longer than from the calm start, measured)
-        warm = self._warm if (self._warm is not None and self._warm[3].size == 6 * n) else None
+        warm = self._warm if (self._warm is not None and self._warm[3] == n) else None
         ce, cn, h0 = (warm[0], warm[1], warm[2]) if warm else (self.base["centre_east"], self.base["centre_north"],
                                                              self.base["altitude"])
         va = v["airspeed"]
@@ -214,13 +214,8 @@ class _Problem:
 
         comp = compensate(model, path, self.target, solve=solve)
         st = comp.state
-        self._warm = (comp.path.centre_east_m, comp.path.centre_north_m, comp.path.altitude_m, st.x0)
-        t = st.t_s[:-1]
-        p, vel, acc = comp.path.sample(t)
-        top = st.nodes_enu_m[:-1, -1, :] - st.towpoint_enu_m[:-1]
-        force = st.tensions_n[:-1, -1, None] * top / np.linalg.norm(top, axis=1)[:, None]
-        wind = np.array([self.wind_at(z) for z in p[:, 2]])
-        tr = trim_along(self.ac, t, p, vel, acc, wind, force, limit_margin=self.margin)
+        self._warm = (comp.path.centre_east_m, comp.path.centre_north_m, comp.path.altitude_m, n)
+        tr = trim_periodic(self.ac, st, self.wind_at, limit_margin=self.margin)
         breaking = cable.breaking_tension_n * (1.0 - self.margin)
         cons = np.array([tr.margins[k] for k in self.constraint_names()[:-1]]
                         + [1.0 - st.max_segment_tension_n / breaking])

@@ -259,10 +259,8 @@ class PeriodicCableTow(CableTow):
         pos = np.array(state.nodes_enu_m[0], dtype=float)
         vel = np.array(state.velocities_enu_m_s[0], dtype=float)
         self._tow0 = np.array(state.towpoint_enu_m[0], dtype=float)
-        top = self._tow0 - pos[-1]
-        force = -float(state.tensions_n[0, -1]) * top / np.linalg.norm(top)  # the top segment pulls the aircraft back
         self._init_load(
-            state.model, pos, vel, force, np.array([centre_enu_m[0], centre_enu_m[1], 0.0]), 1 if direction >= 0 else -1,
+            state.model, pos, vel, state.tow_force_enu_n[0], np.array([centre_enu_m[0], centre_enu_m[1], 0.0]), 1 if direction >= 0 else -1,
             wind_enu_m_s=wind_enu_m_s, wind_shear_exponent=wind_shear_exponent, wind_ref_altitude_m=wind_ref_altitude_m,
             ground=ground, stop_at_breaking=stop_at_breaking, node_rate_hz=node_rate_hz, kick_time_s=None, kick_m=0.0,
         )

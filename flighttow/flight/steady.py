@@ -231,15 +231,10 @@ def periodic_predictions(ac: AircraftSpec, comp, setup) -> dict:
     periodic state's one-period statistics); tow tension range; the wind-axis bank range of the
     point-mass trim along the path with the periodic pull (``flighttow.path_trim``).
     """
-    from ..path_trim import trim_along
+    from ..path_trim import trim_periodic
 
-    st, path = comp.state, comp.path
-    t = st.t_s[:-1]
-    p, v, a = path.sample(t)
-    top = st.nodes_enu_m[:-1, -1, :] - st.towpoint_enu_m[:-1]
-    force = st.tensions_n[:-1, -1, None] * top / np.linalg.norm(top, axis=1)[:, None]
-    wind = np.array([setup.wind_at_m_s(z) for z in p[:, 2]])
-    tr = trim_along(ac, t, p, v, a, wind, force)
+    st = comp.state
+    tr = trim_periodic(ac, st, setup.wind_at_m_s)
     mean = st.drogue_mean_enu_m
     return {
         "offset_from_target_m": comp.offset_from_target_m,
