@@ -161,7 +161,7 @@ def compensate(model, path0: TowPath, target_enu_m=(0.0, 0.0, 0.0), *, altitude_
     h_prev = f_prev = None
     lo = hi = None  # tow-point altitudes known to put the drogue below / above the target
     f_lo = f_hi = None
-    good = None     # (path, state) of the last solve that succeeded, moved onto the target horizontally
+    good = None     # (path, x0) of the last solve that succeeded, moved onto the target horizontally
     for it in range(max_iter):
         t0 = time.perf_counter()
         try:
@@ -175,13 +175,14 @@ def compensate(model, path0: TowPath, target_enu_m=(0.0, 0.0, 0.0), *, altitude_
             hist.append({"altitude_m": h_bad, "failed": True, "solve_s": time.perf_counter() - t0})
             if log:
                 log(f"compensation {it}: no periodic state at tow point altitude {h_bad:.1f} m; stepping back")
-            g_path, g_st = good
-            if f_prev > 0:
-                lo = h_bad if lo is None else max(lo, h_bad)
-            else:
-                hi = h_bad if hi is None else min(hi, h_bad)
+            g_path, g_x0 = good
+            # a bound from a failed solve has no drogue altitude to report in the fold message
+            if f_prev > 0 and (lo is None or h_bad > lo):
+                lo, f_lo = h_bad, None
+            elif f_prev <= 0 and (hi is None or h_bad < hi):
+                hi, f_hi = h_bad, None
             h_new = 0.5 * (h_bad + g_path.altitude_m)
-            path, x0 = g_path.with_(altitude_m=h_new), shifted_state(g_st.x0, 0.0, 0.0, h_new - g_path.altitude_m)
+            path, x0 = g_path.with_(altitude_m=h_new), shifted_state(g_x0, 0.0, 0.0, h_new - g_path.altitude_m)
             continue
         mean = st.drogue_mean_enu_m
         f = float(mean[2] - target[2])
@@ -214,7 +215,7 @@ def compensate(model, path0: TowPath, target_enu_m=(0.0, 0.0, 0.0), *, altitude_
         if lo is not None and hi is not None and not lo < h + step < hi:
             step = 0.5 * (lo + hi) - h  # the secant left the bracket: bisect
         h_prev, f_prev = h, f
-        good = (moved, _translated(st, moved, dx, dy))
+        good = (moved, shifted_state(st.x0, dx, dy))
         path = moved.with_(altitude_m=h + step)
         x0 = shifted_state(st.x0, dx, dy, step)
     raise SolverError(f"compensation: drogue mean altitude still {f:+.1f} m off the target after {max_iter} periodic solves")
