@@ -47,6 +47,21 @@ def check_range(name: str, value, lo=None, hi=None, *, lo_open=False, hi_open=Fa
     return v
 
 
+WIND_RANGES = (
+    ("wind-speed", 0.0, 60.0, False, "m/s"),
+    ("wind-from-deg", 0.0, 360.0, False, "deg"),
+    ("wind-shear-exponent", 0.0, 1.0, False, ""),
+    ("wind-ref-altitude", 0.0, 20000.0, True, "m"),
+)
+"""The wind options' valid ranges: (name, low, high, low open, unit)."""
+
+
+def check_wind(speed_m_s=None, from_deg=None, shear_exponent=None, ref_altitude_m=None) -> tuple:
+    """The wind options checked against ``WIND_RANGES`` (floats; None stays None, "not given")."""
+    return tuple(None if v is None else check_range(name, v, lo, hi, lo_open=lo_open, unit=unit)
+                 for v, (name, lo, hi, lo_open, unit) in zip((speed_m_s, from_deg, shear_exponent, ref_altitude_m), WIND_RANGES))
+
+
 def check_int(name: str, value, lo: int, hi: int | None = None) -> int:
     """Return ``int(value)`` or raise ValueError naming ``name`` and the valid range."""
     if isinstance(value, bool) or not float(value).is_integer():

@@ -45,7 +45,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .specs import CableSpec, DrogueSpec, check_range
+from .specs import check_range
 from .tow_path import TowPath
 
 

@@ -47,7 +47,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .specs import AircraftSpec, CableSpec, DrogueSpec, check_int, check_range
+from .specs import AircraftSpec, CableSpec, DrogueSpec, check_int, check_range, check_wind
 
 STAGES = ("circle", "ellipse", "altitude", "speed")
 """The freedom stages, in order (see the module docstring)."""
@@ -252,8 +252,7 @@ def optimize_in_wind(ac: AircraftSpec, cable_template: CableSpec, drogue: Drogue
     margin = check_range("limit-margin", limit_margin, 0.0, 0.5)
     n_design = check_int("design-masses", design_masses, 4, 1000)
     max_ev = check_int("max-evaluations", max_evaluations, 1, 100000)
-    shear = check_range("wind-shear-exponent", wind_shear_exponent, 0.0, 1.0)
-    z_ref = check_range("wind-ref-altitude", wind_ref_altitude_m, 0.0, 20000.0, lo_open=True, unit="m")
+    _, _, shear, z_ref = check_wind(None, None, wind_shear_exponent, wind_ref_altitude_m)
     target = (0.0, 0.0, check_range("drogue-altitude", drogue_altitude_m, -500.0, 20000.0, unit="m"))
     wind_info = {"enu_m_s": [float(x) for x in w], "speed_m_s": float(math.hypot(w[0], w[1])),
                  "shear_exponent": shear, "ref_altitude_m": z_ref}

@@ -9,7 +9,6 @@ from flighttow.cable.model import CableModel
 from flighttow.equilibrium import solve_equilibrium
 from flighttow.periodic import solve_periodic
 from flighttow.specs import CableSpec, DrogueSpec
-from flighttow.tow_path import TowPath
 from flighttow.wind_design import airspeed_circle, compensate, ground_speed_on_circle
 
 R, W, VA = 229.17, 0.23267, 0.23267 * 229.17

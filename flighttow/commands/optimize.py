@@ -40,14 +40,15 @@ def run_in_wind(args) -> dict:
     import sys
 
     from ..flight.cosim import wind_from
-    from ..specs import aircraft
+    from ..specs import aircraft, check_wind
     from ..wind_optimum import optimize_in_wind
 
     ac = aircraft(args.aircraft).with_limits(bank_max_deg=args.bank_max_deg, cl_max=args.cl_max,
                                               load_factor_max=args.load_factor_max)
     margin = check_range("limit-margin", args.limit_margin, 0.0, 0.5)
-    speed = check_range("wind-speed", args.wind_speed, 0.0, 60.0, unit="m/s")
-    wind = wind_from(speed, check_range("wind-from-deg", args.wind_from_deg, 0.0, 360.0, unit="deg"))
+    speed, from_deg, shear, z_ref = check_wind(args.wind_speed, args.wind_from_deg, args.wind_shear_exponent,
+                                               args.wind_ref_altitude)
+    wind = wind_from(speed, from_deg)
     if args.strength_mpa is not None:
         raise ValueError("strength-mpa: in wind the cable's own strength is used (drop --strength-mpa)")
 
@@ -57,8 +58,7 @@ def run_in_wind(args) -> dict:
 
     d = optimize_in_wind(
         ac, cable_template_from_args(args), drogue_from_args(args), wind,
-        wind_shear_exponent=check_range("wind-shear-exponent", args.wind_shear_exponent, 0.0, 1.0),
-        wind_ref_altitude_m=check_range("wind-ref-altitude", args.wind_ref_altitude, 0.0, 20000.0, lo_open=True, unit="m"),
+        wind_shear_exponent=shear, wind_ref_altitude_m=z_ref,
         drogue_altitude_m=drogue_altitude_from_args(args), limit_margin=margin, freedom=args.freedom,
         design_masses=args.design_masses, max_evaluations=args.max_evaluations, log=log)
     out = d.as_dict()

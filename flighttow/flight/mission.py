@@ -37,7 +37,7 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from ..records import RecordOptions
-from ..specs import AircraftSpec, CableSpec, DrogueSpec, aircraft, check_range, material
+from ..specs import AircraftSpec, CableSpec, DrogueSpec, aircraft, check_range, check_wind, material
 
 START_MODES = ("orbit", "straight")
 
@@ -122,14 +122,9 @@ class Mission:
             object.__setattr__(self, k, v)
         self.cable_template  # masses and material
         self.drogue_spec
-        for key, name, lo, hi, lo_open, unit in (
-            ("wind_speed_m_s", "wind-speed", 0.0, 60.0, False, "m/s"),
-            ("wind_from_deg", "wind-from-deg", 0.0, 360.0, False, "deg"),
-            ("wind_shear_exponent", "wind-shear-exponent", 0.0, 1.0, False, ""),
-            ("wind_ref_altitude_m", "wind-ref-altitude", 0.0, 20000.0, True, "m"),
-        ):
-            if getattr(self, key) is not None:
-                object.__setattr__(self, key, check_range(name, getattr(self, key), lo, hi, lo_open=lo_open, unit=unit))
+        keys = ("wind_speed_m_s", "wind_from_deg", "wind_shear_exponent", "wind_ref_altitude_m")
+        for key, v in zip(keys, check_wind(*(getattr(self, k) for k in keys))):
+            object.__setattr__(self, key, v)
         if self.turbulence_severity not in TURBULENCE:
             raise ValueError(f"turbulence-severity = {self.turbulence_severity!r} is unknown: choose one of {', '.join(TURBULENCE)}")
         if self.kick_m:
