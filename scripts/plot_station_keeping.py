@@ -22,13 +22,22 @@ def main(argv=None) -> int:
     p.add_argument("records", nargs="+", metavar="LABEL=FLIGHT.npz")
     p.add_argument("--out", default="station_keeping.png", metavar="FIG.png", help="figure to write")
     a = p.parse_args(argv)
+    out = Path(a.out)
+    if not out.parent.is_dir():
+        p.error(f"--out {a.out}: folder {out.parent} does not exist")
     recs = {}
     for item in a.records:
         label, _, path = item.partition("=")
         if not path:
             p.error(f"{item!r}: give LABEL=PATH")
-        recs[label] = FlightRecord.load(path)
-    print(plot_station_keeping(recs, a.out))
+        try:
+            recs[label] = FlightRecord.load(path)
+        except (OSError, ValueError, KeyError) as exc:
+            p.error(f"{path}: not a readable flight record ({exc})")
+    try:
+        print(plot_station_keeping(recs, out))
+    except OSError as exc:
+        p.error(f"--out {a.out}: cannot write the figure ({exc.strerror or exc})")
     return 0
 
 
