@@ -47,6 +47,45 @@ def _json_default(obj):
     raise TypeError(f"cannot serialise {type(obj).__name__}")
 
 
+def _raise_interrupted(signum, frame):
+    from .errors import Interrupted
+
+    raise Interrupted(signum)
+
+
+def _catch_signals() -> dict:
+    """SIGTERM and SIGHUP raise ``errors.Interrupted`` (like SIGINT's KeyboardInterrupt) so that a
+    run ends through the same cleanup; returns the previous handlers (main thread only)."""
+    import signal
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        return {}
+    saved = {}
+    for sig in (signal.SIGTERM, signal.SIGHUP):
+        saved[sig] = signal.signal(sig, _raise_interrupted)
+    saved[signal.SIGINT] = signal.getsignal(signal.SIGINT)
+    return saved
+
+
+def _restore_signals(saved: dict) -> None:
+    import signal
+
+    for sig, handler in saved.items():
+        if handler is not None:
+            signal.signal(sig, handler)
+
+
+def _interrupted(command: str, exc: BaseException) -> int:
+    """One line on what an interrupted run kept; the exit status 128 + signal number."""
+    from .errors import interrupt_name, interrupt_status
+
+    written = getattr(exc, "written", None)
+    kept = f"; kept {', '.join(written)}" if written else ""
+    print(f"flighttow {command}: interrupted by {interrupt_name(exc)}{kept}", file=sys.stderr)
+    return interrupt_status(exc)
+
+
 def main(argv=None) -> int:
     """Entry point of the ``flighttow`` console script; returns the exit status."""
     import os
@@ -62,6 +101,7 @@ def main(argv=None) -> int:
     if not getattr(args, "func", None):
         parser.print_help()
         return 2
+    saved = _catch_signals()
     try:
         result = args.func(args)
     except ValueError as exc:
@@ -73,9 +113,10 @@ def main(argv=None) -> int:
     except SimulationError as exc:
         print(f"flighttow {args.command}: simulation stopped: {exc}", file=sys.stderr)
         return 1
-    except KeyboardInterrupt:
-        print(f"flighttow {args.command}: interrupted", file=sys.stderr)
-        return 130
+    except KeyboardInterrupt as exc:  # SIGINT, or SIGTERM/SIGHUP (errors.Interrupted)
+        return _interrupted(args.command, exc)
+    finally:
+        _restore_signals(saved)
     try:
         if getattr(args, "json", False):
             print(json.dumps(result, default=_json_default, allow_nan=True))

@@ -250,7 +250,9 @@ def fly(setup: FlightSetup, load: TowLoad | None = None, *, autopilot: OrbitAuto
     stderr is a terminal). ``fdm``: an existing ``JSBSimAircraft`` (otherwise one is made).
     ``monitor``: optional callable ``(fdm, state, applied_force_enu_n)`` after every JSBSim
     control step, with the force that was applied during it (tests).
-    Raises ``SimulationError`` (with ``.partial``) when the flight leaves its envelope.
+    Raises ``SimulationError`` (with ``.partial``) when the flight leaves its envelope; an
+    interruption (KeyboardInterrupt, ``errors.Interrupted``) propagates with ``.partial`` set to
+    what was recorded up to it.
     """
     from .jsbsim_fdm import JSBSimAircraft
 
@@ -317,72 +319,80 @@ def fly(setup: FlightSetup, load: TowLoad | None = None, *, autopilot: OrbitAuto
         raise SimulationError(f"{msg} at t = {st.t_s:.2f} s ({i_rec} samples recorded)", partial=record)
 
     last_force = None
-    for k in range(n_steps + 1):
-        t = k * dtc
-        if schedule is not None:
-            new = schedule(t)
-            if new is not None:
-                ap.set_command(new)
-        if windy:
-            wind = setup.wind_at_m_s(st.pos_enu_m[2])
-            u = ap.update(st, dtc, force, wind)
-        else:
-            u = ap.update(st, dtc, force)
-        if k % every == 0:
-            i = i_rec
-            rec["t_s"][i] = st.t_s
-            rec["pos_enu_m"][i] = st.pos_enu_m
-            rec["vel_enu_m_s"][i] = st.vel_enu_m_s
-            rec["euler_rad"][i] = st.euler_rad
-            rec["rates_b_rad_s"][i] = st.rates_b_rad_s
-            rec["alpha_rad"][i] = st.alpha_rad
-            rec["beta_rad"][i] = st.beta_rad
-            rec["airspeed_m_s"][i] = st.airspeed_m_s
-            rec["bank_wind_rad"][i] = st.bank_wind_rad
-            rec["throttle"][i] = u.throttle
-            rec["elevator"][i] = u.elevator
-            rec["aileron"][i] = u.aileron
-            rec["rudder"][i] = u.rudder
-            rec["thrust_n"][i] = st.thrust_n
-            rec["tow_force_enu_n"][i] = force
-            rec["towpoint_enu_m"][i] = p0
-            if has_drogue:
-                rec["drogue_enu_m"][i] = load.drogue_enu_m
-            i_rec += 1
-        if k == n_steps:
-            break
-        fdm.set_controls(u.elevator, u.aileron, u.rudder, u.throttle)
-        key = (float(force[0]), float(force[1]), float(force[2]))
-        if key != last_force:  # a constant force is written once (it is kept in the LOCAL frame)
-            fdm.set_tow_force_enu(force)
-            last_force = key
-        if windy:
-            fdm.set_wind_enu(wind)
-        fdm.step(sub)
-        st = fdm.state()
-        if monitor is not None:
-            monitor(fdm, st, force)
-        pe = st.pos_enu_m
-        if not math.isfinite(st.airspeed_m_s + pe[0] + pe[1] + pe[2] + st.bank_wind_rad):
-            fail("non-finite aircraft state")
-        if st.altitude_m < setup.min_altitude_m:
-            fail(f"altitude {st.altitude_m:.1f} m below {setup.min_altitude_m:g} m (ground)")
-        if st.airspeed_m_s < 0.7 * ap.cmd.airspeed_m_s:
-            fail(f"airspeed {st.airspeed_m_s:.1f} m/s below 70 % of the commanded {ap.cmd.airspeed_m_s:.1f} m/s")
-        stall_time = stall_time + dtc if st.alpha_rad > a_stall else 0.0
-        if stall_time > 1.0:
-            fail(f"stalled (alpha {math.degrees(st.alpha_rad):.1f} deg beyond the stall peak for 1 s)")
-        p1, v1 = towpoint_state(st, lever)
-        try:
-            force = load.step(t, dtc, p0, v0, p1, v1)
-        except SimulationError as exc:
-            fail(f"cable: {exc}")
-        if not math.isfinite(force[0] + force[1] + force[2]):
-            fail("non-finite tow force")
-        p0, v0 = p1, v1
-        if bar is not None and int(t) > last_bar:
-            bar.update(int(t) - last_bar)
-            last_bar = int(t)
+    try:
+        for k in range(n_steps + 1):
+            t = k * dtc
+            if schedule is not None:
+                new = schedule(t)
+                if new is not None:
+                    ap.set_command(new)
+            if windy:
+                wind = setup.wind_at_m_s(st.pos_enu_m[2])
+                u = ap.update(st, dtc, force, wind)
+            else:
+                u = ap.update(st, dtc, force)
+            if k % every == 0:
+                i = i_rec
+                rec["t_s"][i] = st.t_s
+                rec["pos_enu_m"][i] = st.pos_enu_m
+                rec["vel_enu_m_s"][i] = st.vel_enu_m_s
+                rec["euler_rad"][i] = st.euler_rad
+                rec["rates_b_rad_s"][i] = st.rates_b_rad_s
+                rec["alpha_rad"][i] = st.alpha_rad
+                rec["beta_rad"][i] = st.beta_rad
+                rec["airspeed_m_s"][i] = st.airspeed_m_s
+                rec["bank_wind_rad"][i] = st.bank_wind_rad
+                rec["throttle"][i] = u.throttle
+                rec["elevator"][i] = u.elevator
+                rec["aileron"][i] = u.aileron
+                rec["rudder"][i] = u.rudder
+                rec["thrust_n"][i] = st.thrust_n
+                rec["tow_force_enu_n"][i] = force
+                rec["towpoint_enu_m"][i] = p0
+                if has_drogue:
+                    rec["drogue_enu_m"][i] = load.drogue_enu_m
+                i_rec += 1
+            if k == n_steps:
+                break
+            fdm.set_controls(u.elevator, u.aileron, u.rudder, u.throttle)
+            key = (float(force[0]), float(force[1]), float(force[2]))
+            if key != last_force:  # a constant force is written once (it is kept in the LOCAL frame)
+                fdm.set_tow_force_enu(force)
+                last_force = key
+            if windy:
+                fdm.set_wind_enu(wind)
+            fdm.step(sub)
+            st = fdm.state()
+            if monitor is not None:
+                monitor(fdm, st, force)
+            pe = st.pos_enu_m
+            if not math.isfinite(st.airspeed_m_s + pe[0] + pe[1] + pe[2] + st.bank_wind_rad):
+                fail("non-finite aircraft state")
+            if st.altitude_m < setup.min_altitude_m:
+                fail(f"altitude {st.altitude_m:.1f} m below {setup.min_altitude_m:g} m (ground)")
+            if st.airspeed_m_s < 0.7 * ap.cmd.airspeed_m_s:
+                fail(f"airspeed {st.airspeed_m_s:.1f} m/s below 70 % of the commanded {ap.cmd.airspeed_m_s:.1f} m/s")
+            stall_time = stall_time + dtc if st.alpha_rad > a_stall else 0.0
+            if stall_time > 1.0:
+                fail(f"stalled (alpha {math.degrees(st.alpha_rad):.1f} deg beyond the stall peak for 1 s)")
+            p1, v1 = towpoint_state(st, lever)
+            try:
+                force = load.step(t, dtc, p0, v0, p1, v1)
+            except SimulationError as exc:
+                fail(f"cable: {exc}")
+            if not math.isfinite(force[0] + force[1] + force[2]):
+                fail("non-finite tow force")
+            p0, v0 = p1, v1
+            if bar is not None and int(t) > last_bar:
+                bar.update(int(t) - last_bar)
+                last_bar = int(t)
+    except KeyboardInterrupt as exc:  # SIGINT, or SIGTERM/SIGHUP raised by the CLI
+        if bar is not None:
+            bar.close()
+        exc.partial = _record(setup, frame, ap, rec, i_rec, fdm)
+        exc.partial.meta["interrupted_at_s"] = float(st.t_s)
+        raise
+
     if bar is not None:
         bar.close()
     record = _record(setup, frame, ap, rec, i_rec, fdm)

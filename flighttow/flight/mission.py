@@ -381,29 +381,75 @@ def _attach_nodes(record, load, with_cable: bool):
     return record
 
 
-def _fly(m: Mission, setup, load, progress, schedule=None):
-    """Fly, streaming MAVLink live when asked; a failed flight's partial record is written first."""
+def _telemetry_sink(m: Mission, setup, load, settings: dict):
+    """The MAVLink written while flying (``records.FlightTelemetry``: --tlog and --mavlink), or None."""
+    if not (m.records.mavlink or m.records.tlog):
+        return None
+    from ..records import FlightTelemetry
+
+    return FlightTelemetry(tlog=m.records.tlog, url=m.records.mavlink, pace=m.records.pace,
+                           rate_hz=m.records.telemetry_rate, lat0_deg=setup.lat0_deg, lon0_deg=setup.lon0_deg,
+                           load=load, settings=settings)
+
+
+def _shield_signals() -> None:
+    """Ignore further SIGINT/SIGTERM/SIGHUP while an interrupted run writes what it kept."""
+    import signal
+    import threading
+
+    if threading.current_thread() is threading.main_thread():
+        for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
+            signal.signal(sig, signal.SIG_IGN)
+
+
+def _keep_interrupted(m: Mission, exc, load, sink, settings: dict) -> None:
+    """An interrupted flight: write its partial record (npz, rrd) and close the streamed tlog; sets ``exc.written``."""
+    from ..records import write_records
+
+    _shield_signals()
+    written = []
+    if sink is not None:
+        for kind, info in sink.close().items():
+            written.append(f"{info.get('path', info.get('url'))} ({kind}, {info.get('records', info.get('packets'))} records)")
+    partial = getattr(exc, "partial", None)
+    if partial is not None and partial.n_samples:
+        partial.meta["settings"] = settings
+        _attach_nodes(partial, load, m.cable)
+        m.output_dir.mkdir(parents=True, exist_ok=True)
+        path = m.output_dir / "flight_partial.npz"
+        partial.save(path)
+        written.append(f"{path} (flight record, {partial.t_s[-1]:.1f} s)")
+        if m.records.rrd:
+            info = write_records(replace(m.records, mavlink=None, tlog=None), partial)["rrd"]
+            written.append(f"{info.get('path', m.records.rrd)} (rerun recording)")
+    exc.written = written
+
+
+def _fly(m: Mission, setup, load, progress, schedule=None, settings=None):
+    """Fly, writing the tlog and streaming MAVLink as it goes; a failed or interrupted flight's
+    partial record is written first (``flight_partial.npz``). Returns (record, what the sink wrote)."""
     from ..errors import SimulationError
     from .cosim import fly
 
-    live = None
-    if m.records.mavlink:
-        from ..records import LiveTelemetry
-
-        live = LiveTelemetry(m.records.mavlink, pace=m.records.pace, rate_hz=m.records.telemetry_rate,
-                             lat0_deg=setup.lat0_deg, lon0_deg=setup.lon0_deg, load=load)
+    settings = dict(settings or {})
+    sink = _telemetry_sink(m, setup, load, settings)
     try:
-        rec = fly(setup, load, progress=progress, monitor=live, schedule=schedule)
+        rec = fly(setup, load, progress=progress, monitor=sink, schedule=schedule)
     except SimulationError as exc:
-        if live is not None:
-            live.close()
+        if sink is not None:
+            sink.close()
         if exc.partial is None:
             raise
         m.output_dir.mkdir(parents=True, exist_ok=True)
         path = m.output_dir / "flight_partial.npz"
+        exc.partial.meta["settings"] = settings
         _attach_nodes(exc.partial, load, m.cable).save(path)
         raise SimulationError(f"{exc}; the partial record was written to {path}", partial=exc.partial) from None
-    return _attach_nodes(rec, load, m.cable), live
+    except KeyboardInterrupt as exc:
+        _keep_interrupted(m, exc, load, sink, settings)
+        raise
+    rec.meta["settings"] = settings
+    return _attach_nodes(rec, load, m.cable), ({} if sink is None else sink.close())
 
 
 def _window_start(m: Mission, rec, setup) -> float:
@@ -450,6 +496,7 @@ def fly_mission(mission: Mission, *, progress=None, log=None) -> MissionResult:
     design (the station-keeping path's periodic solves).
     """
     from ..records import write_records
+    from ..records.settings import cable_settings
     from .cosim import steady_values
     from .steady import calm_predictions, orbit_rows, steady_table, straight_start_summary, wind_summary
 
@@ -460,7 +507,8 @@ def fly_mission(mission: Mission, *, progress=None, log=None) -> MissionResult:
     design_s = time.perf_counter() - t_pre
     cmd = setup.orbit
     t0 = time.perf_counter()
-    rec, live = _fly(m, setup, load, progress, keeper)
+    settings = cable_settings(cable, drogue) if m.cable else {}
+    rec, streamed = _fly(m, setup, load, progress, keeper, settings)
     wall = time.perf_counter() - t0
     out_dir = m.output_dir
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -472,6 +520,7 @@ def fly_mission(mission: Mission, *, progress=None, log=None) -> MissionResult:
                                        "predicted_drogue_enu_m": st.drogue_enu_m[:-1].tolist()}
     rec_path = out_dir / "flight.npz"
     rec.save(rec_path)
+    res_records = dict(write_records(replace(m.records, mavlink=None, tlog=None), rec), **streamed)
     plots = []
     if m.plots:
         from ..plots import plot_flight
@@ -507,12 +556,7 @@ def fly_mission(mission: Mission, *, progress=None, log=None) -> MissionResult:
         eqk = res.equilibrium if not m.windy else solve_equilibrium(
             cable, drogue, res.drogue["towpoint_orbit_radius_m"], sv["omega_rad_s"], eq.drogue_altitude_m)
         res.kick = compare_kick(rec, load, eqk, m.kick_m)
-    if live is not None:
-        streamed = live.close()
-        res.records = write_records(replace(m.records, mavlink=None), rec)
-        res.records["mavlink"] = streamed
-    else:
-        res.records = write_records(m.records, rec)
+    res.records = res_records
     res.wall_s = wall
     res.commanded = {
         "radius_m": cmd.radius_m, "omega_rad_s": cmd.omega_rad_s, "altitude_m": cmd.altitude_m,

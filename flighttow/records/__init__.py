@@ -87,49 +87,64 @@ class RecordOptions:
                       if hasattr(args, k)})
 
 
-class LiveTelemetry:
-    """Stream MAVLink while a flight runs: the ``monitor`` of ``flighttow.flight.cosim.fly``.
+class FlightTelemetry:
+    """MAVLink written while a flight runs: the ``monitor`` of ``flighttow.flight.cosim.fly``.
 
-    Every ``1 / rate_hz`` simulated seconds it encodes the aircraft state, the tow tension and
-    the drogue position (when the load has one) and sends them to ``url``, paced by ``pace``
-    (1 keeps real time, which throttles the simulation to it; 0 as fast as possible).
+    One ``mavlink.TelemetryStream`` encodes the aircraft state, the tow tension and the drogue
+    (when the load has one) at ``rate_hz`` (secondary messages at 5 Hz, the 1 Hz group with the
+    towpoint lever arm, the run ``settings`` first); the same packets go to the tlog ``tlog``
+    (written as they come, ``mavlink.TlogWriter``, so an interrupted flight keeps its telemetry)
+    and to the pymavlink URL ``url`` paced by ``pace`` (1 keeps real time, which throttles the
+    simulation to it; 0 as fast as possible). ``close`` returns what was written for the JSON.
     """
 
-    def __init__(self, url: str, *, pace: float, rate_hz: float, lat0_deg: float, lon0_deg: float,
-                 h0_m: float = 0.0, load=None):
+    def __init__(self, *, tlog: str | None = None, url: str | None = None, pace: float = 1.0, rate_hz: float = 10.0,
+                 lat0_deg: float, lon0_deg: float, h0_m: float = 0.0, load=None, settings: dict | None = None,
+                 start_unix_s: float | None = None):
         import time
 
         from ..geodesy import LocalFrame
         from . import mavlink
 
-        self.encoder = mavlink.TelemetryEncoder(LocalFrame(lat0_deg, lon0_deg, h0_m), start_unix_s=time.time())
-        self.link = mavlink.LiveLink(url, pace)
+        self.stream = mavlink.TelemetryStream(LocalFrame(lat0_deg, lon0_deg, h0_m), rate_hz=rate_hz, settings=settings,
+                                              start_unix_s=time.time() if start_unix_s is None else start_unix_s)
+        self.link = mavlink.LiveLink(url, pace) if url else None
+        self.writer = mavlink.TlogWriter(tlog) if tlog else None
         self.url = url
-        self.dt_s = 1.0 / rate_hz
-        self.next_t_s = 0.0
         self.load = load
+        self._closed = None
 
     def __call__(self, fdm, st, force_enu_n) -> None:
-        """Send the state when the next telemetry sample is due."""
+        """Encode the state and write/send it when the next telemetry sample is due."""
         import numpy as np
 
-        if st.t_s + 1e-9 < self.next_t_s:
-            return
-        self.next_t_s = st.t_s + self.dt_s
+        if self.stream.lever_arm_b_m is None:
+            self.stream.lever_arm_b_m = [float(v) for v in fdm.towpoint_b_m]
         drogue = getattr(self.load, "drogue_enu_m", None)
-        packets = self.encoder.encode(
+        packets = self.stream.push(
             st.t_s, pos_enu_m=st.pos_enu_m, vel_enu_m_s=st.vel_enu_m_s, euler_rad=st.euler_rad,
             rates_b_rad_s=st.rates_b_rad_s, airspeed_m_s=st.airspeed_m_s,
             throttle=float(fdm.controls()["throttle"]),
             tension_n=float(np.linalg.norm(force_enu_n)) if drogue is not None else None,
             drogue_enu_m=drogue,
         )
-        self.link.send(packets)
+        if packets:
+            if self.writer is not None:
+                self.writer.write(packets)
+            if self.link is not None:
+                self.link.send(packets)
 
     def close(self) -> dict:
-        """Close the link; returns what was sent (for the command's JSON)."""
-        self.link.close()
-        return {"url": self.url, "packets": self.link.sent, "live": True}
+        """Close the file and the link (once); returns ``{"tlog": {...}, "mavlink": {...}}`` of what was written."""
+        if self._closed is None:
+            out = {}
+            if self.writer is not None:
+                out["tlog"] = {"path": self.writer.path, "records": self.writer.close()}
+            if self.link is not None:
+                self.link.close()
+                out["mavlink"] = {"url": self.url, "packets": self.link.sent, "sent": True, "confirmed": False}
+            self._closed = out
+        return self._closed
 
 
 def write_records(args, result) -> dict:
@@ -172,5 +187,5 @@ def write_records(args, result) -> dict:
             out["tlog"] = {"path": str(args.tlog), "records": n}
         if want_live:
             n = mavlink.stream_packets(packets, args.mavlink, pace=args.pace)
-            out["mavlink"] = {"url": args.mavlink, "packets": n}
+            out["mavlink"] = {"url": args.mavlink, "packets": n, "sent": True, "confirmed": False}
     return out

@@ -95,10 +95,22 @@ _MAGIC = re.compile(b"[\xfd\xfe]")
 _SENSORS = (
     mavlink2.MAV_SYS_STATUS_SENSOR_3D_GYRO
     | mavlink2.MAV_SYS_STATUS_SENSOR_3D_ACCEL
+    | mavlink2.MAV_SYS_STATUS_SENSOR_3D_MAG
     | mavlink2.MAV_SYS_STATUS_SENSOR_ABSOLUTE_PRESSURE
     | mavlink2.MAV_SYS_STATUS_SENSOR_DIFFERENTIAL_PRESSURE
     | mavlink2.MAV_SYS_STATUS_SENSOR_GPS
+    | mavlink2.MAV_SYS_STATUS_SENSOR_ANGULAR_RATE_CONTROL
+    | mavlink2.MAV_SYS_STATUS_SENSOR_ATTITUDE_STABILIZATION
+    | mavlink2.MAV_SYS_STATUS_SENSOR_YAW_POSITION
+    | mavlink2.MAV_SYS_STATUS_SENSOR_Z_ALTITUDE_CONTROL
+    | mavlink2.MAV_SYS_STATUS_SENSOR_XY_POSITION_CONTROL
+    | mavlink2.MAV_SYS_STATUS_SENSOR_MOTOR_OUTPUTS
+    | mavlink2.MAV_SYS_STATUS_AHRS
 )
+"""SYS_STATUS sensors present and enabled: those of a flying ArduPlane (as in the SITL log)."""
+_SENSORS_HEALTH = _SENSORS | mavlink2.MAV_SYS_STATUS_GEOFENCE
+"""Healthy sensors: all present ones, plus GEOFENCE, which ArduPilot reports healthy while no
+fence is breached (a ground station reads a clear GEOFENCE health bit as a breach)."""
 
 
 def _clamp_int(v, lo, hi) -> int:
@@ -176,7 +188,7 @@ class TelemetryEncoder:
         pos = np.asarray(pos_enu_m, dtype=float).reshape(n, 3)
         lat, lon, h = self.frame.to_geodetic(pos)
         v_ned = enu_to_ned(np.asarray(vel_enu_m_s, dtype=float).reshape(n, 3))
-        eul = np.asarray(euler_rad, dtype=float).reshape(n, 3)
+        eul = (np.asarray(euler_rad, dtype=float).reshape(n, 3) + np.pi) % (2 * np.pi) - np.pi  # MAVLink: -pi..pi
         rates = np.zeros((n, 3)) if rates_b_rad_s is None else np.asarray(rates_b_rad_s, dtype=float).reshape(n, 3)
         tas = np.full(n, np.nan) if airspeed_m_s is None else np.asarray(airspeed_m_s, dtype=float).reshape(n)
         thr = np.zeros(n) if throttle is None else np.asarray(throttle, dtype=float).reshape(n)
@@ -242,7 +254,7 @@ class TelemetryEncoder:
                     | mavlink2.MAV_MODE_FLAG_GUIDED_ENABLED | mavlink2.MAV_MODE_FLAG_STABILIZE_ENABLED)
             put("HEARTBEAT", mavlink2.MAV_TYPE_FIXED_WING, mavlink2.MAV_AUTOPILOT_ARDUPILOTMEGA, base,
                 self.custom_mode, mavlink2.MAV_STATE_ACTIVE, 3)
-            put("SYS_STATUS", _SENSORS, _SENSORS, _SENSORS, 0, 65535, -1, -1, 0, 0, 0, 0, 0, 0, 0, 0, 0)
+            put("SYS_STATUS", _SENSORS, _SENSORS, _SENSORS_HEALTH, 0, 65535, -1, -1, 0, 0, 0, 0, 0, 0, 0, 0, 0)
             put("SYSTEM_TIME", t_us, boot_ms)
             if lever_arm_b_m is not None and all(math.isfinite(v) for v in lever_arm_b_m):
                 for name, v in zip(LEVER_ARM_CHANNELS, lever_arm_b_m):
@@ -274,6 +286,87 @@ class TelemetryEncoder:
         return self.packets(f, 0, secondary=secondary, lever_arm_b_m=lever_arm_b_m)
 
 
+    def settings_packets(self, t_s: float, settings: dict) -> list[tuple[int, bytes]]:
+        """STATUSTEXT packets (severity DEBUG, ``ft:KEY=VALUE``) carrying run ``settings`` (``records.settings``)."""
+        from .settings import encode_texts
+
+        t_us = int(round((self.start_unix_s + t_s) * 1e6))
+        return [(t_us, self.framer.pack("STATUSTEXT", mavlink2.MAV_SEVERITY_DEBUG, text.encode(), 0, 0))
+                for text in encode_texts(settings)]
+
+
+def _secondary_every(rate_hz: float, secondary_rate_hz: float) -> int:
+    """Every how many position samples the secondary messages go out (a whole divisor of the rate)."""
+    return max(1, int(round(rate_hz / secondary_rate_hz))) if secondary_rate_hz > 0 else 2**62
+
+
+class TelemetryStream:
+    """A flight's telemetry one state at a time, with the messages and rates of ``record_packets``.
+
+    ``push(t_s, **state)`` (the keywords of ``TelemetryEncoder.fields``) returns the packets due:
+    none until the next sample of the ``rate_hz`` grid from the first state, else position and
+    attitude, every ``rate_hz / secondary_rate_hz``-th sample VFR_HUD, GPS_RAW_INT and the cable
+    channels, the 1 Hz group with the lever arm when due, and the ``settings`` STATUSTEXTs with
+    the first sample. The live stream (``--mavlink``) and the streamed tlog use this one class,
+    so both carry the same messages at the same rates.
+    """
+
+    def __init__(self, frame: LocalFrame, *, start_unix_s: float, rate_hz: float = 10.0,
+                 secondary_rate_hz: float = 5.0, lever_arm_b_m=None, settings: dict | None = None,
+                 mode: str = "GUIDED"):
+        self.encoder = TelemetryEncoder(frame, start_unix_s=start_unix_s, mode=mode)
+        self.dt_s = 1.0 / rate_hz
+        self.every = _secondary_every(rate_hz, secondary_rate_hz)
+        self.lever_arm_b_m = None if lever_arm_b_m is None else [float(v) for v in lever_arm_b_m]
+        self.settings = dict(settings or {})
+        self.k = 0
+        self.t0_s = None
+        self.next_t_s = -math.inf
+
+    def push(self, t_s: float, **state) -> list[tuple[int, bytes]]:
+        """The packets of the state at ``t_s`` if a sample is due, else []."""
+        if t_s + 1e-9 < self.next_t_s:
+            return []
+        out = []
+        if self.t0_s is None:
+            self.t0_s = float(t_s)
+            if self.settings:
+                out += self.encoder.settings_packets(t_s, self.settings)
+        self.next_t_s = self.t0_s + (math.floor((t_s - self.t0_s) / self.dt_s + 1e-6) + 1) * self.dt_s
+        f = self.encoder.fields(t_s, **state)
+        out += self.encoder.packets(f, 0, secondary=self.k % self.every == 0, lever_arm_b_m=self.lever_arm_b_m)
+        self.k += 1
+        return out
+
+
+class TlogWriter:
+    """A tlog written as packets arrive (flushed every ``flush_every`` records and on ``close``).
+
+    Each record (timestamp + packet) goes out in one ``write``, so an interrupted run leaves a
+    file of whole records (``read_tlog`` reads it; ``mavlogdump.py`` too).
+    """
+
+    def __init__(self, path, flush_every: int = 200):
+        self.path = str(path)
+        self.f = open(path, "wb")
+        self.records = 0
+        self.flush_every = int(flush_every)
+
+    def write(self, packets) -> None:
+        """Append ``(t_unix_us, bytes)`` packets."""
+        for t_us, buf in packets:
+            self.f.write(struct.pack(">Q", int(t_us)) + buf)
+            self.records += 1
+            if self.records % self.flush_every == 0:
+                self.f.flush()
+
+    def close(self) -> int:
+        """Flush and close; returns the number of records written."""
+        if not self.f.closed:
+            self.f.close()
+        return self.records
+
+
 def _interp_rows(t_new, t, a):
     """Linear interpolation of every column of ``a`` (N, ...) at ``t_new``."""
     a = np.asarray(a, dtype=float)
@@ -288,7 +381,8 @@ def record_packets(record, *, rate_hz: float = 10.0, secondary_rate_hz: float = 
     and the cable channels at ``secondary_rate_hz`` (rounded to a whole divisor of ``rate_hz``);
     1 Hz messages once a second.
 
-    ``start_unix_s`` defaults to ``record.meta['start_unix_s']`` or the current time.
+    ``start_unix_s`` defaults to ``record.meta['start_unix_s']`` or the current time. The run
+    settings in ``record.meta['settings']`` (``records.settings``) go out first as STATUSTEXTs.
     """
     if rate_hz <= 0 or not math.isfinite(rate_hz):
         raise ValueError(f"telemetry rate = {rate_hz} Hz must be > 0")
@@ -318,8 +412,9 @@ def record_packets(record, *, rate_hz: float = 10.0, secondary_rate_hz: float = 
     f = enc.fields(tk, pos_enu_m=pos, vel_enu_m_s=vel, euler_rad=eul, rates_b_rad_s=rates, airspeed_m_s=tas,
                    throttle=thr, tension_n=np.linalg.norm(force, axis=1), drogue_enu_m=drogue)
     arm = None if arm is None else [float(v) for v in arm]
-    every = max(1, int(round(rate_hz / secondary_rate_hz))) if secondary_rate_hz > 0 else n + 1
-    out = []
+    every = _secondary_every(rate_hz, secondary_rate_hz)
+    settings = record.meta.get("settings")
+    out = enc.settings_packets(float(tk[0]), settings) if settings else []
     for k in range(n):
         out += enc.packets(f, k, secondary=(k % every == 0), lever_arm_b_m=arm)
     return out
@@ -566,7 +661,8 @@ def extract_track(tlog: Tlog, *, retime: bool = True) -> GeoTrack:
             f"log {tlog.path} has no position messages (GLOBAL_POSITION_INT or GPS_RAW_INT) "
             f"among its {sum(counts.values())} messages of {len(counts)} types")
     by_type: dict[str, list] = {}
-    wanted = ("GLOBAL_POSITION_INT", "GPS_RAW_INT", "ATTITUDE", "VFR_HUD", "HEARTBEAT", "NAMED_VALUE_FLOAT")
+    wanted = ("GLOBAL_POSITION_INT", "GPS_RAW_INT", "ATTITUDE", "VFR_HUD", "HEARTBEAT", "NAMED_VALUE_FLOAT",
+              "STATUSTEXT", "HOME_POSITION")
     for t_us, m in tlog.messages(wanted, sysid=sysid):
         by_type.setdefault(m.get_type(), []).append((t_us * 1e-6, m))
     warn = tlog.problems()
@@ -668,14 +764,39 @@ def extract_track(tlog: Tlog, *, retime: bool = True) -> GeoTrack:
         lever = tuple(float(np.median([v for _, v in named[n]])) for n in LEVER_ARM_CHANNELS)
     cable = {n: (np.array([a for a, _ in named[n]]), np.array([b for _, b in named[n]]))
              for n in CABLE_CHANNELS if n in named}
+    home_alt, home_source = _home_altitude(by_type, gpi)
     track = GeoTrack(
         t_s=t, lat_deg=lat, lon_deg=lon, alt_m=alt, vel_ned_m_s=vel, euler_rad=euler, t0_unix_s=t0,
         source=source, airspeed_m_s=airspeed, modes=modes, lever_arm_b_m=lever,
         track_messages=track_messages, messages=len(tlog.records), warnings=warn, cable=cable,
-        stats=dict(stats, duplicates_removed=dups))
+        stats=dict(stats, duplicates_removed=dups), settings=_settings(by_type),
+        home_alt_m=home_alt, home_source=home_source)
     if retime and stats["clock"] == "autopilot":
         track = retime_track(track)
     return track
+
+
+def _settings(by_type: dict) -> dict:
+    """The flighttow run settings in the vehicle's STATUSTEXTs (``records.settings``; the last value of a key wins)."""
+    from .settings import decode_text
+
+    out = {}
+    for _, m in by_type.get("STATUSTEXT", []):
+        kv = decode_text(m.text)
+        if kv is not None:
+            out[kv[0]] = kv[1]
+    return out
+
+
+def _home_altitude(by_type: dict, gpi: list) -> tuple[float | None, str | None]:
+    """The vehicle's home altitude AMSL, m, and where it came from: the last HOME_POSITION, else
+    the median of GLOBAL_POSITION_INT's ``alt - relative_alt``, else (None, None)."""
+    home = [m for _, m in by_type.get("HOME_POSITION", []) if math.isfinite(m.altitude)]
+    if home:
+        return home[-1].altitude * 1e-3, "HOME_POSITION"
+    if gpi:
+        return float(np.median([(m.alt - m.relative_alt) * 1e-3 for _, m in gpi])), "GLOBAL_POSITION_INT alt - relative_alt"
+    return None, None
 
 
 def read_track(path, *, retime: bool = True) -> GeoTrack:

@@ -93,7 +93,9 @@ class GeoTrack:
     of ``(t_s, name)`` mode changes (the mode holds until the next entry). ``lever_arm_b_m``
     is the FRD towpoint lever arm written in the log by flighttow (None for other logs).
     ``cable`` holds cable channels found in the log (name -> (t_s, values)); ``stats`` notes
-    on the clock used, duplicates removed and the largest gap; ``warnings`` damage found.
+    on the clock used, duplicates removed and the largest gap; ``warnings`` damage found;
+    ``settings`` the run settings flighttow wrote (``records.settings``); ``home_alt_m`` the
+    vehicle's home altitude AMSL (None if the log does not give it) and ``home_source`` whence.
     """
 
     t_s: np.ndarray
@@ -112,6 +114,9 @@ class GeoTrack:
     warnings: list = field(default_factory=list)
     cable: dict = field(default_factory=dict)
     stats: dict = field(default_factory=dict)
+    settings: dict = field(default_factory=dict)
+    home_alt_m: float | None = None
+    home_source: str | None = None
 
     @property
     def n_samples(self) -> int:
