@@ -30,7 +30,7 @@ from __future__ import annotations
 
 import sys
 
-from .common import add_cable_options, add_command, cable_from_args, drogue_from_args, format_table
+from .common import add_cable_options, add_command, format_table
 
 
 def register(sub):
@@ -68,8 +68,21 @@ def register(sub):
     o.add_argument("--pace", type=float, default=1.0, metavar="F",
                    help="--mavlink speed: 1 real time, 2 twice as fast, 0 as fast as possible")
     o.add_argument("--cable-rate", type=float, default=5.0, metavar="HZ", help="cable shapes per second in the rrd")
-    add_cable_options(p)
+    _cable_options_from_log(p)
     return p
+
+
+def _cable_options_from_log(p) -> None:
+    """The cable options, unset by default: not given, they come from the log (``records.settings``)."""
+    from ..records.settings import CABLE_OPTIONS
+
+    g = add_cable_options(p)
+    g.description = ("options not given take the values flighttow wrote into the log (simulate --tlog), "
+                     "else the paper's baseline: 3000 m, 1 mm, 200 masses, spectra, 10 kg, 2 m^2")
+    p.set_defaults(**{dest: None for dest in CABLE_OPTIONS})
+    g.add_argument("--ground-altitude", type=float, default=None, metavar="M",
+                   help="ground altitude above sea level, m, for the below-ground warnings "
+                        "(default: the log's home altitude, else 0)")
 
 
 def _warn(msg: str) -> None:
@@ -80,13 +93,13 @@ def replay_from_args(args):
     """The ``flighttow.records.log_replay.LogReplay`` the options describe (validated there)."""
     from ..records.log_replay import LogReplay
 
-    cable = drogue = None
-    if not args.view_only:
-        cable, drogue = cable_from_args(args), drogue_from_args(args)
+    from ..records.settings import CABLE_OPTIONS
+
+    given = {d: getattr(args, d) for d in CABLE_OPTIONS if getattr(args, d, None) is not None}
     return LogReplay(
         log=args.log, t_from_s=args.t_from, t_to_s=args.t_to, mode=args.mode, view_only=args.view_only,
         start=args.start, step_s=args.step, lever_arm_b_m=args.lever_arm, smoothing_m=args.smooth,
-        retime=not args.no_retime, cable=cable, drogue=drogue, record=args.record, rrd=args.rrd, tlog=args.tlog,
+        retime=not args.no_retime, cable_options=given, ground_altitude_m=args.ground_altitude, record=args.record, rrd=args.rrd, tlog=args.tlog,
         mavlink=args.mavlink, pace=args.pace, cable_rate_hz=args.cable_rate,
     )
 
@@ -125,6 +138,11 @@ def table(res: dict) -> str:
                          + ("" if res["orbiting"] else " (bounding box: track not orbiting)")),
         ("modes", ", ".join(f"{m['mode']} {m['from_s']:.0f}-{m['to_s']:.0f} s" for m in res["modes"]) or "-"),
     ]
+    if "cable" in res:
+        c = res["cable"]
+        rows.append(("cable flown", f"{c['length_m']:g} m x {1e3 * c['diameter_m']:.4g} mm {c['material']}, "
+                                    f"{c['masses']} masses; drogue {c['drogue_mass_kg']:g} kg, CdA {c['drogue_cda_m2']:g} m^2"
+                                    + (f" (from the log: {', '.join(c['from_log'])})" if c["from_log"] else "")))
     if "mean_tension_n" in res:
         rows += [
             ("drogue radius (mean), m", res["drogue_radius_m"]),

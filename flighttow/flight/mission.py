@@ -381,7 +381,7 @@ def _attach_nodes(record, load, with_cable: bool):
     return record
 
 
-def _telemetry_sink(m: Mission, setup, load, settings: dict):
+def _telemetry_sink(m: Mission, setup, load, settings: dict, start_unix_s: float):
     """The MAVLink written while flying (``records.FlightTelemetry``: --tlog and --mavlink), or None."""
     if not (m.records.mavlink or m.records.tlog):
         return None
@@ -389,7 +389,7 @@ def _telemetry_sink(m: Mission, setup, load, settings: dict):
 
     return FlightTelemetry(tlog=m.records.tlog, url=m.records.mavlink, pace=m.records.pace,
                            rate_hz=m.records.telemetry_rate, lat0_deg=setup.lat0_deg, lon0_deg=setup.lon0_deg,
-                           load=load, settings=settings)
+                           load=load, settings=settings, start_unix_s=start_unix_s)
 
 
 def _shield_signals() -> None:
@@ -402,7 +402,7 @@ def _shield_signals() -> None:
             signal.signal(sig, signal.SIG_IGN)
 
 
-def _keep_interrupted(m: Mission, exc, load, sink, settings: dict) -> None:
+def _keep_interrupted(m: Mission, exc, load, sink, settings: dict, start_unix_s: float) -> None:
     """An interrupted flight: write its partial record (npz, rrd) and close the streamed tlog; sets ``exc.written``."""
     from ..records import write_records
 
@@ -413,7 +413,7 @@ def _keep_interrupted(m: Mission, exc, load, sink, settings: dict) -> None:
             written.append(f"{info.get('path', info.get('url'))} ({kind}, {info.get('records', info.get('packets'))} records)")
     partial = getattr(exc, "partial", None)
     if partial is not None and partial.n_samples:
-        partial.meta["settings"] = settings
+        partial.meta.update(settings=settings, start_unix_s=start_unix_s)
         _attach_nodes(partial, load, m.cable)
         m.output_dir.mkdir(parents=True, exist_ok=True)
         path = m.output_dir / "flight_partial.npz"
@@ -432,7 +432,8 @@ def _fly(m: Mission, setup, load, progress, schedule=None, settings=None):
     from .cosim import fly
 
     settings = dict(settings or {})
-    sink = _telemetry_sink(m, setup, load, settings)
+    start_unix_s = time.time()  # t = 0 of the flight in the telemetry and the record
+    sink = _telemetry_sink(m, setup, load, settings, start_unix_s)
     try:
         rec = fly(setup, load, progress=progress, monitor=sink, schedule=schedule)
     except SimulationError as exc:
@@ -446,9 +447,9 @@ def _fly(m: Mission, setup, load, progress, schedule=None, settings=None):
         _attach_nodes(exc.partial, load, m.cable).save(path)
         raise SimulationError(f"{exc}; the partial record was written to {path}", partial=exc.partial) from None
     except KeyboardInterrupt as exc:
-        _keep_interrupted(m, exc, load, sink, settings)
+        _keep_interrupted(m, exc, load, sink, settings, start_unix_s)
         raise
-    rec.meta["settings"] = settings
+    rec.meta.update(settings=settings, start_unix_s=start_unix_s)
     return _attach_nodes(rec, load, m.cable), ({} if sink is None else sink.close())
 
 

@@ -36,7 +36,10 @@ class LogReplay:
     auto, hanging or equilibrium; ``step_s``: towpoint exchange step; ``lever_arm_b_m``: tow
     point from the CG, body forward/right/down (None: the log's channels, else zero);
     ``smoothing_m``: RMS tolerance of the track spline; ``retime``: velocity-consistent retiming;
-    ``cable``/``drogue``: specs (None: the paper's baseline). Outputs: ``record`` (.npz),
+    ``cable``/``drogue``: specs; when None, ``cable_options`` (the cable options given, by
+    argparse dest: length, diameter_mm, masses, material, drogue_mass, drogue_cda) over the
+    settings flighttow wrote into the log (``records.settings``) over the paper's baseline.
+    ``ground_altitude_m``: the ground, m AMSL (None: the log's home altitude, else 0). Outputs: ``record`` (.npz),
     ``rrd``, ``tlog``, ``mavlink`` URL, ``pace``, ``cable_rate_hz`` (cable shapes in the rrd).
     """
 
@@ -52,6 +55,8 @@ class LogReplay:
     retime: bool = True
     cable: CableSpec | None = None
     drogue: DrogueSpec | None = None
+    cable_options: dict | None = None
+    ground_altitude_m: float | None = None
     record: str | None = None
     rrd: str | None = None
     tlog: str | None = None
@@ -66,6 +71,13 @@ class LogReplay:
         check_range("pace", self.pace, 0, None, unit="x real time")
         if self.start not in START_MODES:
             raise ValueError(f"start = {self.start!r} is unknown: choose one of {', '.join(START_MODES)}")
+        if self.cable_options:
+            from .settings import BASELINE, specs_from_values
+
+            specs_from_values({**BASELINE, **self.cable_options})  # the given options' ranges, before the log is read
+        if self.ground_altitude_m is not None:
+            object.__setattr__(self, "ground_altitude_m",
+                               check_range("ground-altitude", self.ground_altitude_m, -500.0, 9000.0, unit="m"))
 
 
 @dataclass
@@ -111,6 +123,23 @@ def _track_summary(r: LogReplay, geo, sel, local, lever, segments) -> dict:
     if logged:
         out["logged"] = logged
     return out
+
+
+def _cable(r: LogReplay, geo, out: dict):
+    """The cable and drogue replayed (see ``LogReplay``); notes them in the summary ``out``."""
+    from .settings import cable_option_values, cable_settings, specs_from_values
+
+    if r.cable is not None or r.drogue is not None:
+        cable = CableSpec() if r.cable is None else r.cable
+        drogue = DrogueSpec() if r.drogue is None else r.drogue
+        used = []
+    else:
+        from types import SimpleNamespace
+
+        values, used = cable_option_values(SimpleNamespace(**(r.cable_options or {})), geo.settings)
+        cable, drogue = specs_from_values(values)
+    out["cable"] = dict(cable_settings(cable, drogue), from_log=used)
+    return cable, drogue
 
 
 def _telemetry(r: LogReplay, tlog, geo, local, record, result, records: dict) -> None:
@@ -165,8 +194,7 @@ def replay_log(r: LogReplay, *, progress=None, warn=None) -> LogReplayResult:
     out = _track_summary(r, geo, sel, local, lever, segments)
     result = None
     if not r.view_only:
-        cable = CableSpec() if r.cable is None else r.cable
-        drogue = DrogueSpec() if r.drogue is None else r.drogue
+        cable, drogue = _cable(r, geo, out)
         result = replay_cable(local, cable, drogue, step_s=r.step_s, start=r.start, node_rate_hz=max(r.cable_rate_hz, 1.0),
                               smoothing_m=r.smoothing_m, drogue_altitude_m=None, progress=progress)
         out.update(result.summary())

@@ -107,3 +107,21 @@ def cable_option_values(args, settings: dict) -> tuple[dict, list[str]]:
         else:
             values[dest] = BASELINE[dest]
     return values, used
+
+
+def specs_from_values(values: dict):
+    """(CableSpec, DrogueSpec) of option values (``cable_option_values``), range-checked by option name."""
+    from ..specs import CableSpec, DrogueSpec, check_range, material
+
+    d_mm = check_range("diameter-mm", values["diameter_mm"], 0, 100, lo_open=True, unit="mm")
+    cable = CableSpec(length_m=check_range("length", values["length"], 0, 1e6, lo_open=True, unit="m"),
+                      diameter_m=d_mm * 1e-3, n_masses=values["masses"], material=material(values["material"]))
+    drogue = DrogueSpec(mass_kg=check_range("drogue-mass", values["drogue_mass"], 0, 1e5, unit="kg"),
+                        cda_m2=check_range("drogue-cda", values["drogue_cda"], 0, 1e3, unit="m^2"))
+    return cable, drogue
+
+
+def describe(cable, drogue) -> str:
+    """One line naming the cable and drogue (for tables)."""
+    return (f"{cable.length_m:g} m x {cable.diameter_m * 1e3:.4g} mm {cable.material.name}, {cable.n_masses} masses; "
+            f"drogue {drogue.mass_kg:g} kg, CdA {drogue.cda_m2:g} m^2")

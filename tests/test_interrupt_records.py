@@ -1,0 +1,78 @@
+"""An interrupted ``simulate`` keeps readable records (SIGINT, SIGTERM, SIGHUP: exit 130, 143, 129).
+
+A real subprocess runs a 600 s flight with --tlog and --rrd, is signalled a few seconds into
+the flight, and its records are read back by independent readers: pymavlink's own tlog reader
+(``mavutil.mavlink_connection``), ``rerun rrd verify`` (or rerun's RrdReader), ``flighttow
+replay`` of the partial tlog and ``FlightRecord.load`` of the partial npz.
+"""
+
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pytest.importorskip("pymavlink")
+pytest.importorskip("rerun")
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _interrupt(tmp_path, sig):
+    tlog, rrd, out = tmp_path / "x.tlog", tmp_path / "x.rrd", tmp_path / "out"
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "flighttow.cli", "simulate", "--aircraft", "light", "--masses", "20",
+         "--duration", "600", "--tlog", str(tlog), "--rrd", str(rrd), "--out", str(out)],
+        env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 120
+    while time.time() < deadline and proc.poll() is None:  # wait until the flight is writing telemetry
+        if tlog.exists() and tlog.stat().st_size > 20000:
+            break
+        time.sleep(0.2)
+    assert proc.poll() is None, proc.communicate()
+    proc.send_signal(sig)
+    stdout, stderr = proc.communicate(timeout=120)
+    return proc.returncode, stderr, tlog, rrd, out
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("sig, status", [(signal.SIGINT, 130), (signal.SIGTERM, 143), (signal.SIGHUP, 129)])
+def test_interrupted_simulate_keeps_readable_records(tmp_path, sig, status):
+    from pymavlink import mavutil
+
+    from flighttow.cli import main
+    from flighttow.flight.record import FlightRecord
+
+    code, stderr, tlog, rrd, out = _interrupt(tmp_path, sig)
+    lines = [ln for ln in stderr.strip().splitlines() if ln.strip()]
+    assert code == status, stderr
+    assert "Traceback" not in stderr
+    assert lines[-1].startswith(f"flighttow simulate: interrupted by {signal.Signals(sig).name}; kept ")
+    # the flight record: what was flown, up to the interruption
+    rec = FlightRecord.load(out / "flight_partial.npz")
+    assert 1.0 < rec.t_s[-1] < 600.0 and np.all(np.isfinite(rec.pos_enu_m))
+    # pymavlink reads every record of the tlog, and it ends with the flight
+    conn = mavutil.mavlink_connection(str(tlog))
+    n, last = 0, None
+    while (m := conn.recv_match()) is not None:
+        n += 1
+        if m.get_type() == "GLOBAL_POSITION_INT":
+            last = m.time_boot_ms * 1e-3
+    assert n > 100 and last is not None and abs(last - rec.t_s[-1]) < 1.0
+    # the rerun recording is complete
+    exe = shutil.which("rerun")
+    if exe:
+        res = subprocess.run([exe, "rrd", "verify", str(rrd)], capture_output=True, text=True, timeout=120)
+        assert res.returncode == 0, res.stderr
+    else:
+        from rerun.chunk import RrdReader
+
+        assert len(list(RrdReader(str(rrd)).stream().to_chunks())) > 0
+    # and the partial tlog replays with the flown cable
+    assert main(["replay", str(tlog), "--json"]) == 0
