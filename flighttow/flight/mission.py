@@ -381,6 +381,25 @@ def _attach_nodes(record, load, with_cable: bool):
     return record
 
 
+def _run_settings(m: Mission, setup, cable, drogue, eq, comp) -> dict:
+    """The settings written into the telemetry (``records.settings``): the cable and drogue flown
+    and, for a calm start on the orbit, the equilibrium started from (its orbit centre, tow point
+    radius, signed rate and drogue altitude), so that a replay starts where the flight did."""
+    from ..geodesy import LocalFrame
+    from ..records.settings import cable_settings
+
+    if not m.cable:
+        return {}
+    out = cable_settings(cable, drogue)
+    if m.start == "orbit" and comp is None and eq is not None and not m.windy:
+        cmd = setup.orbit
+        lat, lon, _ = LocalFrame(setup.lat0_deg, setup.lon0_deg, 0.0).to_geodetic(
+            (cmd.centre_enu_m[0], cmd.centre_enu_m[1], 0.0))
+        out.update(orbit_centre_lat_deg=float(lat), orbit_centre_lon_deg=float(lon), start_radius_m=float(eq.radius_m),
+                   start_omega_rad_s=float(eq.omega_rad_s) * cmd.direction, start_drogue_altitude_m=float(eq.drogue_altitude_m))
+    return out
+
+
 def _telemetry_sink(m: Mission, setup, load, settings: dict, start_unix_s: float):
     """The MAVLink written while flying (``records.FlightTelemetry``: --tlog and --mavlink), or None."""
     if not (m.records.mavlink or m.records.tlog):
@@ -497,7 +516,6 @@ def fly_mission(mission: Mission, *, progress=None, log=None) -> MissionResult:
     design (the station-keeping path's periodic solves).
     """
     from ..records import write_records
-    from ..records.settings import cable_settings
     from .cosim import steady_values
     from .steady import calm_predictions, orbit_rows, steady_table, straight_start_summary, wind_summary
 
@@ -508,7 +526,7 @@ def fly_mission(mission: Mission, *, progress=None, log=None) -> MissionResult:
     design_s = time.perf_counter() - t_pre
     cmd = setup.orbit
     t0 = time.perf_counter()
-    settings = cable_settings(cable, drogue) if m.cable else {}
+    settings = _run_settings(m, setup, cable, drogue, eq, comp)
     rec, streamed = _fly(m, setup, load, progress, keeper, settings)
     wall = time.perf_counter() - t0
     out_dir = m.output_dir

@@ -142,6 +142,25 @@ def _cable(r: LogReplay, geo, out: dict):
     return cable, drogue
 
 
+ORBIT_KEYS = ("orbit_centre_lat_deg", "orbit_centre_lon_deg", "start_radius_m", "start_omega_rad_s",
+              "start_drogue_altitude_m")
+"""Settings of the equilibrium a flighttow flight started from (calm orbit start)."""
+
+
+def _logged_orbit(r: LogReplay, geo, local, out: dict):
+    """The flown start equilibrium from the log's settings, for the replay's equilibrium start:
+    used when the cable is the flown one (no cable option given, no spec passed) and all its
+    settings are present; else None (the fitted orbit)."""
+    s = geo.settings
+    if r.cable is not None or r.drogue is not None or r.cable_options or not all(k in s for k in ORBIT_KEYS):
+        return None
+    if out["cable"]["from_log"] != ["length", "diameter_mm", "masses", "material", "drogue_mass", "drogue_cda"]:
+        return None
+    centre = local.frame.to_enu(s["orbit_centre_lat_deg"], s["orbit_centre_lon_deg"], 0.0)
+    return ((float(np.ravel(centre[0])[0]), float(np.ravel(centre[1])[0])), float(s["start_radius_m"]),
+            float(s["start_omega_rad_s"]), float(s["start_drogue_altitude_m"]))
+
+
 def _telemetry(r: LogReplay, tlog, geo, local, record, result, records: dict) -> None:
     """The input log's messages with the replay's cable channels (~10 Hz), to a tlog and/or live."""
     from . import mavlink
@@ -196,7 +215,8 @@ def replay_log(r: LogReplay, *, progress=None, warn=None) -> LogReplayResult:
     if not r.view_only:
         cable, drogue = _cable(r, geo, out)
         result = replay_cable(local, cable, drogue, step_s=r.step_s, start=r.start, node_rate_hz=max(r.cable_rate_hz, 1.0),
-                              smoothing_m=r.smoothing_m, drogue_altitude_m=None, progress=progress)
+                              smoothing_m=r.smoothing_m, drogue_altitude_m=None, progress=progress,
+                              orbit=_logged_orbit(r, geo, local, out))
         out.update(result.summary())
         out.update(result.info)
     records, record = {}, None

@@ -100,13 +100,14 @@ def orbiting_at_start(local: LocalTrack, t_s, vel_enu_m_s, radius_m: float, omeg
 
 
 def equilibrium_start(model: CableModel, cable, drogue, towpoint_m, radius_m: float, omega_rad_s: float,
-                      drogue_altitude_m: float | None = None):
+                      drogue_altitude_m: float | None = None, centre_en_m=(0.0, 0.0)):
     """(pos, vel) (n,3) of the rotating-frame equilibrium placed at the towpoint.
 
     The equilibrium of the orbit (radius, |omega|) is solved with the drogue altitude chosen so
     that the towpoint lands at the track's altitude (two solves; ``drogue_altitude_m`` fixes it
     instead), mirrored for a clockwise orbit (omega < 0), rotated to the towpoint's azimuth and
-    translated onto the actual towpoint; velocities are omega z x p (rigid rotation).
+    translated onto the actual towpoint; velocities are omega z x p (rigid rotation) about
+    ``centre_en_m`` (the orbit centre, default the frame origin).
     """
     from ..equilibrium import solve_equilibrium
 
@@ -118,14 +119,18 @@ def equilibrium_start(model: CableModel, cable, drogue, towpoint_m, radius_m: fl
         eq = solve_equilibrium(cable, drogue, radius_m, w, zd)
     else:
         eq = solve_equilibrium(cable, drogue, radius_m, w, drogue_altitude_m)
-    p, v = eq.placed_at(tow, (0.0, 0.0), 1 if omega_rad_s >= 0 else -1)
+    p, v = eq.placed_at(tow, centre_en_m, 1 if omega_rad_s >= 0 else -1)
     return p, v, eq
 
 
 def replay_cable(local: LocalTrack, cable, drogue, *, step_s: float = 0.05, start: str = "hanging",
                  node_rate_hz: float = 5.0, smoothing_m: float = 0.0, wind_enu_m_s=(0.0, 0.0, 0.0),
-                 drogue_altitude_m: float | None = None, progress=None) -> ReplayResult:
+                 drogue_altitude_m: float | None = None, orbit=None, progress=None) -> ReplayResult:
     """Run the cable behind the track's towpoint from its first to its last sample.
+
+    ``orbit``: optional ``(centre_en_m, radius_m, omega_rad_s signed, drogue_altitude_m)`` of the
+    equilibrium to start from (the flown start that flighttow wrote into its tlog) instead of the
+    fitted orbit's.
 
     ``progress`` is an optional callable ``progress(done_fraction)`` called every ~1 % of the
     steps. Raises SimulationError (exit status 1) if the cable integration diverges.
@@ -145,12 +150,16 @@ def replay_cable(local: LocalTrack, cable, drogue, *, step_s: float = 0.05, star
     pos, vel = None, None
     if start in ("equilibrium", "auto"):
         r, w, _ = orbit_estimate(local.t_s, local.towpoint_enu_m)
+        centre = (0.0, 0.0)
+        if orbit is not None:
+            centre, r, w, drogue_altitude_m = orbit
+            info["start_orbit_source"] = "the log's settings"
         if start == "auto" and not orbiting_at_start(local, t, v, r, w):
             start = "hanging"
             info["start_note"] = "auto: the window does not start on an orbit; hanging start"
         else:
             try:
-                pos, vel, eq = equilibrium_start(model, cable, drogue, p[0], r, w, drogue_altitude_m)
+                pos, vel, eq = equilibrium_start(model, cable, drogue, p[0], r, w, drogue_altitude_m, centre)
             except SolverError as exc:
                 if start == "equilibrium":
                     raise
