@@ -180,7 +180,8 @@ class CableEquilibrium:
         return p, v
 
     def warnings(self) -> list[str]:
-        """Physical-validity warnings: strength exceeded, strain beyond a few percent, supersonic flow."""
+        """Physical-validity warnings: strength exceeded, strain beyond a few percent, supersonic flow,
+        the drogue or a node more than ``ground.GROUND_TOLERANCE_M`` below the ground at 0 m."""
         out = []
         c = self.model.cable
         if self.max_tension_n > c.breaking_tension_n:
@@ -196,6 +197,12 @@ class CableEquilibrium:
         v = self.omega_rad_s * float(np.max(np.hypot(self.positions_rot_m[:, 0], self.positions_rot_m[:, 1])))
         if v > 0.8 * float(speed_of_sound(max(self.towpoint_altitude_m, 0.0))):
             out.append(f"cable speeds up to {v:.0f} m/s: beyond the subsonic range of Eqs. 20-21")
+        from .ground import GROUND_TOLERANCE_M
+
+        low = float(np.min(self.positions_rot_m[:, 2]))
+        if low < -GROUND_TOLERANCE_M:
+            part = "the drogue" if low >= self.drogue_altitude_m - 1e-9 else "the cable's lowest node"
+            out.append(f"{part} is {-low:.1f} m below the ground at 0 m (sea level)")
         return out
 
     def placed_at(self, towpoint_enu_m, centre_enu_m=(0.0, 0.0), direction: int = 1):

@@ -12,6 +12,12 @@ Reported steady values are means over the last whole orbit: the drogue's horizon
 from the orbit axis and the top tension. The test (tests/test_tow.py) checks that a hanging
 start settles to the equilibrium's drogue radius (within 5 %) and that the equilibrium start
 stays there.
+
+Hanging start: without ``altitude_m`` the tow point is put where the hanging drogue starts at
+``drogue_altitude_m`` (the hanging cable reaches further down than the orbiting one), and the
+reference equilibrium is the one for that tow point altitude. The result's ``warnings``
+(``flighttow.ground``) say when the drogue or the cable goes more than 1 m below sea level
+(the ground plane of ``--ground``).
 """
 
 from __future__ import annotations
@@ -156,6 +162,8 @@ def simulate_tow(
         if start == "equilibrium" or altitude_m is None:
             raise
     h = eq.towpoint_altitude_m if altitude_m is None else check_range("altitude", altitude_m, 0, 20000, unit="m")
+    if start == "hanging" and altitude_m is None:
+        h, eq = _hanging_altitude(cable, drogue, r, w, drogue_altitude_m, eq)
     model = CableModel.from_specs(cable, drogue, ground_z_m=0.0 if ground else None)
     if start == "equilibrium":
         if altitude_m is not None and abs(altitude_m - eq.towpoint_altitude_m) > 1e-6:
@@ -202,7 +210,7 @@ def simulate_tow(
             bar.close()
     wall = time.perf_counter() - wall0
     frc[0] = frc[1]
-    return TowResult(
+    res = TowResult(
         t_s=t_s,
         towpoint_enu_m=tow,
         drogue_enu_m=drg,
@@ -218,3 +226,28 @@ def simulate_tow(
         start=start,
         equilibrium=eq,
     )
+    from .ground import ground_report
+
+    warnings, numbers = ground_report(t_s, drg[:, 2], 0.0, t_nodes_s=res.t_nodes_s,
+                                      nodes_z_m=res.nodes_enu_m[..., 2] if res.nodes_enu_m.size else None,
+                                      where="sea level" + (", the --ground plane" if ground else ", no ground contact"))
+    res.extra.update(numbers, warnings=warnings)
+    return res
+
+
+def _hanging_altitude(cable, drogue, radius_m, omega_rad_s, drogue_altitude_m, eq):
+    """Tow point altitude of a hanging start with the drogue at ``drogue_altitude_m``, and the
+    equilibrium for that tow point altitude (the reference the run settles to; None if unsolvable).
+
+    A cable hanging at rest reaches further down than the spun-up one, so the tow point of the
+    equilibrium for ``drogue_altitude_m`` would start the drogue below it (by ~100 m for the
+    baseline); the tow point is raised by the difference and the drogue climbs from there.
+    """
+    model = CableModel.from_specs(cable, drogue)
+    h = drogue_altitude_m - float(hanging_positions(model, (0.0, 0.0, 0.0))[0, 2])
+    if eq is not None:
+        try:
+            eq = solve_equilibrium(cable, drogue, radius_m, omega_rad_s, drogue_altitude_m + h - eq.towpoint_altitude_m)
+        except Exception:  # noqa: BLE001 - the equilibrium is only a reference here
+            eq = None
+    return h, eq

@@ -23,7 +23,18 @@ one step) and ``slack_time_s`` (time with more than half of them slack), ``warni
 window, for logs written by flighttow), ``records`` (files written), ``wall_s``, ``dt_s``,
 ``start`` (the start used: hanging or equilibrium), ``start_requested`` (``--start``),
 ``start_note`` (why ``auto`` chose hanging) and, from an equilibrium start, ``start_orbit_radius_m``,
-``start_omega_rad_s``, ``start_equilibrium_drogue_radius_m``, ``start_equilibrium_top_tension_n``.
+``start_omega_rad_s``, ``start_equilibrium_drogue_radius_m``, ``start_equilibrium_top_tension_n``;
+``start_orbit_source`` when the start came from the log's settings; ``cable`` (the cable and drogue
+replayed, ``from_log``: the options taken from the log's settings); ``ground_altitude_m``,
+``ground_source``, ``drogue_min_altitude_m``, ``drogue_below_ground_s``, ``cable_min_altitude_m``
+(``flighttow.ground``: the warnings name a drogue or cable more than 1 m below the ground, a cable
+slack for over 10 % of the window, a peak tension over half the breaking tension).
+
+Cable options not given take the values flighttow's ``simulate --tlog`` wrote into the log
+(STATUSTEXT ``ft:KEY=VALUE``, ``flighttow.records.settings``), else the paper's baseline; with
+none given, the equilibrium start is the one the flight started from. The ground is
+``--ground-altitude``, else the log's home altitude (HOME_POSITION, else GLOBAL_POSITION_INT
+alt - relative_alt), else sea level; it is used for the warnings (no ground contact).
 """
 
 from __future__ import annotations
@@ -150,6 +161,7 @@ def table(res: dict) -> str:
             ("towpoint radius (mean), m", res["towpoint_radius_m"]),
             ("tension mean / max, N", f"{res['mean_tension_n']:.6g} / {res['max_tension_n']:.6g}"),
             ("drogue below towpoint (min), m", res["drogue_below_towpoint_min_m"]),
+            ("ground altitude, m", f"{res['ground_altitude_m']:.6g} ({res['ground_source']})"),
             ("wall time, s", res["wall_s"]),
         ]
     for kind, info in res.get("records", {}).items():

@@ -18,7 +18,15 @@ altitude_m, airspeed_m_s, diameter_mm, drogue_altitude_m, limit_margin, source},
 airspeed_m_s, bank_deg (wind-axis bank mu of the lift vector), roll_deg (Euler roll), alpha_deg,
 beta_deg, thrust_n, power_w, tow_tension_n, drogue_radius_m, drogue_altitude_m (null without the
 cable); deviations (largest after the first two orbits); files (record .npz, plots); records
-(what --rrd/--tlog/--mavlink wrote, flighttow.records.write_records).
+(what --rrd/--tlog/--mavlink wrote: the tlog and the MAVLink stream as the flight runs, the rrd
+after it; ``mavlink`` says ``sent``, as UDP confirms no delivery); ground (ground_altitude_m 0,
+drogue_min_altitude_m, drogue_below_ground_s, cable_min_altitude_m) and warnings (the drogue or
+the cable more than 1 m below the ground, flighttow.ground).
+
+Interruption (Ctrl-C, SIGTERM, SIGHUP): the flight stops, ``flight_partial.npz`` (the record so
+far), the rrd of it and the tlog written so far are kept, one line on stderr says so, exit
+status 130, 143 or 129. The tlog carries the cable, drogue and start equilibrium flown as
+STATUSTEXT ``ft:KEY=VALUE`` messages (flighttow.records.settings), which ``replay`` uses.
 
 Straight start (``--start straight [--transition-after S]``, calm air, no kick): the aircraft
 starts in straight, level flight at the orbit's altitude and airspeed on a line (a 100 km
@@ -211,6 +219,7 @@ def table(res: dict) -> str:
     lines.append(f"  largest deviations: radius {d['radius_min_m']:.2f}..{d['radius_max_m']:.2f} m, "
                  f"altitude {d['altitude_max_m']:.2f} m, airspeed {d['airspeed_max_m_s']:.3f} m/s")
     lines.append(f"  written: {res['files']['record']} and {len(res['files']['plots'])} plots")
+    lines += [f"  warning: {w}" for w in res.get("warnings", [])]
     return "\n".join(lines)
 
 

@@ -30,7 +30,8 @@ def register(sub):
     p.add_argument("--omega", type=float, required=True, metavar="RAD_S", help="orbit angular rate, rad/s")
     p.add_argument("--duration", type=float, required=True, metavar="S", help="simulated time, s")
     p.add_argument("--altitude", type=float, default=None, metavar="M",
-                   help="towpoint altitude, m (default: the equilibrium's for --drogue-altitude)")
+                   help="towpoint altitude, m (default: the equilibrium's for --drogue-altitude; with --start hanging, "
+                        "where the hanging drogue starts at --drogue-altitude)")
     p.add_argument("--start", choices=("hanging", "equilibrium"), default="hanging",
                    help="initial cable state: hanging at rest below the towpoint, or the equilibrium")
     p.add_argument("--ramp", type=float, default=None, metavar="S",
@@ -87,4 +88,5 @@ def table(out: dict) -> str:
             ("equilibrium drogue radius [m]", out["equilibrium_drogue_radius_m"]),
             ("equilibrium top tension [N]", out["equilibrium_top_tension_n"]),
         ]
+    rows += [("warning", w) for w in out.get("warnings", [])]
     return format_table(rows, "Prescribed circular tow (inertial frame)")

@@ -204,7 +204,9 @@ class MissionResult:
     and ``trim``: the cable equilibrium and the turn trim predicted at the flown orbit (None in
     wind, ``equilibrium`` None without the cable); ``start_equilibrium``: the state started
     from; ``drogue``, ``wind``, ``kick``, ``start``: the summaries (None when not applicable);
-    ``files``, ``records``: what was written; ``wall_s``: wall time of the whole call.
+    ``files``, ``records``: what was written; ``wall_s``: wall time of the whole call;
+    ``warnings``/``ground``: the drogue or cable more than 1 m below the ground at 0 m
+    (``flighttow.ground.ground_report``) and its numbers.
     """
 
     mission: Mission
@@ -225,6 +227,8 @@ class MissionResult:
     files: dict = field(default_factory=dict)
     records: dict = field(default_factory=dict)
     wall_s: float = 0.0
+    warnings: list = field(default_factory=list)
+    ground: dict = field(default_factory=dict)
 
     def flown(self, quantity: str):
         """The flown steady value of a table row, e.g. ``flown("tow_tension_n")``."""
@@ -255,6 +259,8 @@ class MissionResult:
             "deviations": self.deviations,
             "files": self.files,
             "records": self.records,
+            "ground": self.ground,
+            "warnings": self.warnings,
         })
         return out
 
@@ -590,4 +596,11 @@ def fly_mission(mission: Mission, *, progress=None, log=None) -> MissionResult:
         "altitude_max_m": sv["altitude_dev_m"], "airspeed_max_m_s": sv["airspeed_dev_m_s"],
     }
     res.files = {"record": str(rec_path), "plots": plots}
+    if m.cable:
+        from ..ground import ground_report
+
+        res.warnings, res.ground = ground_report(
+            rec.t_s, rec.drogue_enu_m[:, 2], 0.0, t_nodes_s=rec.t_nodes_s,
+            nodes_z_m=rec.nodes_enu_m[..., 2] if rec.nodes_enu_m.size else None,
+            where="sea level" + (", the --ground plane" if m.ground else ", no ground contact"))
     return res

@@ -142,6 +142,25 @@ def _cable(r: LogReplay, geo, out: dict):
     return cable, drogue
 
 
+def _ground_and_load(r: LogReplay, geo, result, cable, out: dict) -> list:
+    """The ground (``--ground-altitude``, else the log's home altitude, else 0) and the warnings of
+    ``flighttow.ground``: drogue or cable below it, long slack, snatch loads; numbers into ``out``."""
+    from ..ground import ground_report, load_warnings
+
+    if r.ground_altitude_m is not None:
+        ground, where = r.ground_altitude_m, "--ground-altitude"
+    elif geo.home_alt_m is not None:
+        ground, where = geo.home_alt_m, f"the log's home altitude, {geo.home_source}"
+    else:
+        ground, where = 0.0, "sea level: the log gives no home altitude"
+    warnings, numbers = ground_report(result.t_s, result.drogue_enu_m[:, 2], ground, t_nodes_s=result.t_nodes_s,
+                                      nodes_z_m=result.nodes_enu_m[..., 2] if result.nodes_enu_m.size else None,
+                                      where=where)
+    out.update(numbers, ground_source=where)
+    duration = float(result.t_s[-1] - result.t_s[0])
+    return warnings + load_warnings(duration, out.get("slack_time_s", 0.0), out["max_tension_n"], cable.breaking_tension_n)
+
+
 ORBIT_KEYS = ("orbit_centre_lat_deg", "orbit_centre_lon_deg", "start_radius_m", "start_omega_rad_s",
               "start_drogue_altitude_m")
 """Settings of the equilibrium a flighttow flight started from (calm orbit start)."""
@@ -219,6 +238,10 @@ def replay_log(r: LogReplay, *, progress=None, warn=None) -> LogReplayResult:
                               orbit=_logged_orbit(r, geo, local, out))
         out.update(result.summary())
         out.update(result.info)
+        for w in _ground_and_load(r, geo, result, cable, out):
+            out["warnings"].append(w)
+            if warn is not None:
+                warn(w)
     records, record = {}, None
     if r.rrd or r.tlog or r.mavlink or r.record:
         record = replay_record(local, result, airspeed_m_s=None if geo.airspeed_m_s is None else sel.airspeed_m_s,

@@ -160,9 +160,11 @@ def replay_cable(local: LocalTrack, cable, drogue, *, step_s: float = 0.05, star
         else:
             try:
                 pos, vel, eq = equilibrium_start(model, cable, drogue, p[0], r, w, drogue_altitude_m, centre)
-            except SolverError as exc:
+            except (SolverError, ValueError) as exc:
                 if start == "equilibrium":
-                    raise
+                    if isinstance(exc, SolverError):
+                        raise
+                    raise ValueError(f"start: no equilibrium start for the fitted orbit ({exc}); use --start hanging") from None
                 start = "hanging"
                 info["start_note"] = f"auto: no equilibrium for the fitted orbit ({exc}); hanging start"
             else:
