@@ -24,9 +24,25 @@ from cli_golden import CASES, DATA, LOG, REPLAY_CASES, run_case, run_replay_case
 REL = 1e-7
 
 
+ISSUE11_WARNINGS = ("below the ground", "mostly slack", "of the cable's breaking tension")
+"""Warnings added by issue 11 (flighttow.ground): a drogue below ground, a slack cable, a snatch."""
+ISSUE11_ROWS = re.compile(r"^  (warning:? |cable flown |ground altitude, m )")
+"""Table rows added by issue 11 (the ground warnings, the replay's cable and ground rows)."""
+
+
+def _new_rows(lines: list[str], ref_lines: list[str]) -> list[str]:
+    """The table's lines without the rows issue 11 added (those the reference does not have)."""
+    return [ln for ln in lines if ln in ref_lines or not ISSUE11_ROWS.match(ln)]
+
+
 def _close(a, b, path="") -> list[str]:
     """Differences between a new JSON value ``a`` and its reference ``b`` (numbers to REL relative;
-    keys added since the reference are allowed: the contract is "add freely")."""
+    keys added since the reference are allowed: the contract is "add freely"; so are the warnings
+    issue 11 added)."""
+    if path == ".records.tlog.records":
+        return []  # issue 11: the replay's tlog holds the window's records, no longer the whole log's
+    if path.endswith(".warnings") and isinstance(a, list):
+        a = [w for w in a if w in b or not any(k in str(w) for k in ISSUE11_WARNINGS)]
     if isinstance(a, dict) and isinstance(b, dict):
         bad = [f"{path}: keys missing {sorted(set(b) - set(a))}"] if set(b) - set(a) else []
         for k in set(a) & set(b):
@@ -61,7 +77,8 @@ def test_simulate_output_unchanged(name, tmp_path):
     ref_text = (DATA / f"{name}.txt").read_text().rstrip("\n")
     bad = _close(js, ref_js)
     assert not bad, "\n".join(sorted(bad)[:20])
-    lines, ref_lines = text.splitlines(), ref_text.splitlines()
+    ref_lines = ref_text.splitlines()
+    lines = _new_rows(text.splitlines(), ref_lines)
     assert len(lines) == len(ref_lines)
     for a, b in zip(lines, ref_lines):
         assert a == b or (name == "light_kick" and _numbers_close(a, b)), f"\n{a}\n{b}"
@@ -136,7 +153,8 @@ def test_replay_output_unchanged(name, tmp_path):
     js, text = run_replay_case(name, tmp_path)
     bad = _close(js, json.loads((DATA / f"{name}.json").read_text()))
     assert not bad, "\n".join(sorted(bad)[:20])
-    assert text == (DATA / f"{name}.txt").read_text().rstrip("\n")
+    ref_lines = (DATA / f"{name}.txt").read_text().rstrip("\n").splitlines()
+    assert _new_rows(text.splitlines(), ref_lines) == ref_lines
 
 
 def test_commands_only_parse_and_print():

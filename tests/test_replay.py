@@ -116,16 +116,28 @@ def test_ardupilot_guided_loiter_gives_a_sensible_cable(guided, capsys):
     assert np.all(shapes[:, 0, 2] < shapes[:, -1, 2])  # drogue below the towpoint in every frame
     # drag of the 10 kg, 2 m^2 drogue at the loiter's ~24 m/s is a few hundred newtons
     assert 200.0 < np.median(ten) < 1500.0
-    # the output tlog: the input's records plus the cable channels, readable by pymavlink
+    # the output tlog: the input's records over the window plus the cable channels on the
+    # vehicle's boot clock, readable by pymavlink (issue 11: the window, not the whole log)
     from pymavlink import mavutil
 
     conn = mavutil.mavlink_connection(str(tlog))
     n_in = n_cable = 0
+    times, clock = [], []  # (tlog time, time_boot_ms) of the vehicle's positions and of the channels
     while (m := conn.recv_match()) is not None:
         if m.get_type() == "NAMED_VALUE_FLOAT" and m.name == "tow_tens":
             n_cable += 1
+            clock.append((m._timestamp, m.time_boot_ms))
+        elif m.get_type() == "GLOBAL_POSITION_INT":
+            times.append((m._timestamp, m.time_boot_ms))
         n_in += 1
-    assert n_cable > 300 and n_in > 23894
+    assert n_cable > 300 and 3000 < n_in < 23894
+    t_pos, b_pos = np.array(times).T
+    t_ch, b_ch = np.array(clock).T
+    assert t_pos.min() > t_ch.min() - 1.0 and t_pos.max() < t_ch.max() + 1.0  # positions of the window only
+    # the channels run on the autopilot's boot clock: over the window's positions, 10 Hz steps
+    assert b_pos.min() - 1000.0 < b_ch.min() and b_ch.max() < b_pos.max() + 1000.0
+    steps = np.diff(b_ch)
+    assert np.all(np.abs(steps[:-1] - 100.0) < 2.0) and 0.0 < steps[-1] <= 101.0  # the last: the window's end
 
 
 def test_ardupilot_guided_json_contract(capsys):

@@ -73,7 +73,7 @@ def register(sub):
     o.add_argument("--record", metavar="FILE.npz", default=None,
                    help="write the replay's time histories as a FlightRecord (.npz, as simulate's flight.npz)")
     o.add_argument("--tlog", metavar="FILE", default=None,
-                   help="write the input log's messages with the replay's cable channels added")
+                   help="write the input log's messages over the window with the replay's cable channels added")
     o.add_argument("--mavlink", metavar="URL", default=None,
                    help="stream the same messages as --tlog live, e.g. udpout:127.0.0.1:14550")
     o.add_argument("--pace", type=float, default=1.0, metavar="F",

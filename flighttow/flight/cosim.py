@@ -249,7 +249,8 @@ def fly(setup: FlightSetup, load: TowLoad | None = None, *, autopilot: OrbitAuto
     the autopilot's (used for step responses). ``progress``: show a tqdm bar (default: when
     stderr is a terminal). ``fdm``: an existing ``JSBSimAircraft`` (otherwise one is made).
     ``monitor``: optional callable ``(fdm, state, applied_force_enu_n)`` after every JSBSim
-    control step, with the force that was applied during it (tests).
+    control step, with the force that was applied during it (tests); a monitor with a ``start``
+    method gets the initial state through it first (``records.FlightTelemetry``).
     Raises ``SimulationError`` (with ``.partial``) when the flight leaves its envelope; an
     interruption (KeyboardInterrupt, ``errors.Interrupted``) propagates with ``.partial`` set to
     what was recorded up to it.
@@ -318,6 +319,8 @@ def fly(setup: FlightSetup, load: TowLoad | None = None, *, autopilot: OrbitAuto
         record = _record(setup, frame, ap, rec, i_rec, fdm)
         raise SimulationError(f"{msg} at t = {st.t_s:.2f} s ({i_rec} samples recorded)", partial=record)
 
+    if monitor is not None and hasattr(monitor, "start"):
+        monitor.start(fdm, st, force)  # a recording monitor also sees the state at t = 0
     last_force = None
     try:
         for k in range(n_steps + 1):

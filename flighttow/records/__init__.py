@@ -134,6 +134,10 @@ class FlightTelemetry:
             if self.link is not None:
                 self.link.send(packets)
 
+    def start(self, fdm, st, force_enu_n) -> None:
+        """The state at t = 0 (``cosim.fly`` calls this before the first step)."""
+        self(fdm, st, force_enu_n)
+
     def close(self) -> dict:
         """Close the file and the link (once); returns ``{"tlog": {...}, "mavlink": {...}}`` of what was written."""
         if self._closed is None:

@@ -181,7 +181,8 @@ def _logged_orbit(r: LogReplay, geo, local, out: dict):
 
 
 def _telemetry(r: LogReplay, tlog, geo, local, record, result, records: dict) -> None:
-    """The input log's messages with the replay's cable channels (~10 Hz), to a tlog and/or live."""
+    """The input log's messages over the window with the replay's cable channels (~10 Hz, on the
+    vehicle's boot clock), to a tlog and/or live: the same packets to both."""
     from . import mavlink
 
     channels = {}
@@ -196,11 +197,14 @@ def _telemetry(r: LogReplay, tlog, geo, local, record, result, records: dict) ->
         channels = {"tow_tens": result.tension_n[idx], "drg_rad": np.hypot(d[:, 0], d[:, 1]),
                     "drg_alt": h_d, "drg_dlat": lat_d - lat_a, "drg_dlon": lon_d - lon_a}
     sysid = mavlink.vehicle_id(tlog) or 1
-    packets = mavlink.merge_channels(tlog, t_unix if channels else [], channels, system_id=sysid)
+    # the window only (with the settings and home before it), to the file and the link alike
+    window = mavlink.window_records(tlog, geo.t0_unix_s + float(record.t_s[0]) - 0.5, geo.t0_unix_s + float(record.t_s[-1]) + 0.5)
+    packets = mavlink.merge_channels(window, t_unix if channels else [], channels, system_id=sysid)
     if r.tlog:
         records["tlog"] = {"path": str(r.tlog), "records": mavlink.write_packets(packets, r.tlog)}
     if r.mavlink:
-        records["mavlink"] = {"path": r.mavlink, "packets": mavlink.stream_packets(packets, r.mavlink, pace=r.pace)}
+        records["mavlink"] = {"path": r.mavlink, "packets": mavlink.stream_packets(packets, r.mavlink, pace=r.pace),
+                              "sent": True, "confirmed": False}
 
 
 def replay_log(r: LogReplay, *, progress=None, warn=None) -> LogReplayResult:

@@ -810,18 +810,20 @@ def merge_channels(tlog: Tlog, t_unix_s, channels: dict, *, system_id: int = 1,
 
     ``channels`` maps names (<= 10 characters) to arrays like ``t_unix_s``; the added packets
     come from (``system_id``, ``component_id`` 191 = onboard computer), carry ``time_boot_ms``
-    since the first added sample, and are merged in time order before the first original
-    record that is not earlier (the original records keep their file order).
+    on the vehicle's clock (``boot_clock_ms``: the last vehicle message's ``time_boot_ms`` before
+    each sample plus the time since; since the first added sample when the log has none), and
+    are merged in time order before the first original record that is not earlier (the original
+    records keep their file order).
     """
     for name in channels:
         if len(name) > 10:
             raise ValueError(f"NAMED_VALUE_FLOAT name {name!r} is longer than 10 characters")
     framer = Framer(system_id, component_id)
     t_unix_s = np.asarray(t_unix_s, dtype=float)
-    t0 = float(t_unix_s[0]) if len(t_unix_s) else 0.0
+    boot = boot_clock_ms(tlog, t_unix_s, system_id)
     extra = []
     for k, t in enumerate(t_unix_s):
-        boot_ms = _clamp_int((t - t0) * 1e3, 0, 2**32 - 1)
+        boot_ms = _clamp_int(boot[k], 0, 2**32 - 1)
         for name, values in channels.items():
             v = float(values[k])
             if math.isfinite(v):
@@ -835,6 +837,33 @@ def merge_channels(tlog: Tlog, t_unix_s, channels: dict, *, system_id: int = 1,
         out.append((t_us, buf))
     out += extra[j:]
     return out
+
+
+def boot_clock_ms(tlog: Tlog, t_unix_s, sysid: int | None = None) -> np.ndarray:
+    """The vehicle's ``time_boot_ms`` at Unix times ``t_unix_s`` on the autopilot's clock (the
+    clock ``extract_track`` maps to Unix with the median tlog offset of GLOBAL_POSITION_INT and
+    ATTITUDE of ``sysid``: the inverse of that map; the boot segment whose mapped times are
+    nearest); milliseconds since the first time when the log has no such messages."""
+    t = np.asarray(t_unix_s, dtype=float)
+    pairs = [(t_us * 1e-6, m.time_boot_ms * 1e-3) for t_us, m in tlog.messages(("GLOBAL_POSITION_INT", "ATTITUDE"), sysid=sysid)]
+    if not pairs or not len(t):
+        return (t - (t[0] if len(t) else 0.0)) * 1e3
+    tl, clk = (np.array(v) for v in zip(*pairs))
+    clock = _Clock(tl, clk)
+    offsets = np.array(list(clock.offset.values()))
+    spans = [(clk[clock.seg == k] + off) for k, off in clock.offset.items()]
+    # per time, the segment whose mapped span is nearest
+    dist = np.array([np.maximum(s.min() - t, 0) + np.maximum(t - s.max(), 0) for s in spans])
+    return (t - offsets[np.argmin(dist, axis=0)]) * 1e3
+
+
+def window_records(tlog: Tlog, t_from_unix_s: float, t_to_unix_s: float) -> Tlog:
+    """A copy of ``tlog`` with the records received in [from, to] s (Unix), plus the earlier
+    STATUSTEXT and HOME_POSITION records (run settings, home) that describe the flight."""
+    keep_ids = {_MSG_IDS["STATUSTEXT"], _MSG_IDS["HOME_POSITION"]}
+    lo, hi = int(math.floor(t_from_unix_s * 1e6)), int(math.ceil(t_to_unix_s * 1e6))
+    recs = [r for r in tlog.records if lo <= r[0] <= hi or (r[0] < lo and r[2] in keep_ids)]
+    return Tlog(tlog.path, tlog.size_bytes, recs, tlog.corrupt_bytes, tlog.truncated_bytes, tlog.undecoded_packets)
 
 
 def write_tlog_with_channels(tlog: Tlog, path, t_unix_s, channels: dict, **kw) -> int:
