@@ -73,6 +73,14 @@ def ground_report(t_s, drogue_z_m, ground_m: float, *, t_nodes_s=None, nodes_z_m
     return warnings, out
 
 
+def stated_altitude_warnings(drogue_altitude_m: float, ground_m: float = 0.0) -> list:
+    """A design's own drogue altitude below the ground (the commands that place it there on request)."""
+    if drogue_altitude_m < ground_m - GROUND_TOLERANCE_M:
+        return [f"the drogue is designed {ground_m - drogue_altitude_m:.1f} m below the ground at {ground_m:.1f} m "
+                f"(--drogue-altitude {drogue_altitude_m:g} m)"]
+    return []
+
+
 def load_warnings(duration_s: float, slack_time_s: float, max_tension_n: float, breaking_tension_n: float) -> list:
     """Slack-time and snatch-load warnings of a cable run (see the module docstring)."""
     out = []

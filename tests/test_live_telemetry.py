@@ -27,7 +27,7 @@ def test_simulate_streams_live_mavlink(tmp_path):
 
     th = threading.Thread(target=listen, daemon=True)
     th.start()
-    code = main(["simulate", "--aircraft", "light", "--duration", "20", "--masses", "20",
+    code = main(["simulate", "--aircraft", "light", "--duration", "20", "--masses", "20", "--tlog", str(tmp_path / "f.tlog"),
                  "--mavlink", f"udpout:127.0.0.1:{port}", "--pace", "0", "--out", str(tmp_path), "--json"])
     time.sleep(1.0)
     stop.set()
@@ -44,3 +44,14 @@ def test_simulate_streams_live_mavlink(tmp_path):
     assert {"tow_tens", "drg_rad", "drg_alt"} <= names
     tens = [m.value for m in got["NAMED_VALUE_FLOAT"] if m.name == "tow_tens"]
     assert all(100 < t < 200 for t in tens)
+    # issue 11: the live stream and the tlog carry one message set at one set of rates
+    from collections import Counter
+
+    from flighttow.records import mavlink
+
+    file = mavlink.read_tlog(tmp_path / "f.tlog").counts()
+    live = Counter({k: len(v) for k, v in got.items()})
+    for name in ("GLOBAL_POSITION_INT", "ATTITUDE", "VFR_HUD", "HEARTBEAT", "SYS_STATUS", "STATUSTEXT"):
+        assert abs(live[name] - file[name]) <= 0.02 * file[name], (name, live[name], file[name])
+    assert {"tow_arm_x", "tow_arm_y", "tow_arm_z"} <= names
+    assert all(-3.1416 <= m.yaw <= 3.1416 for m in got["ATTITUDE"])

@@ -64,6 +64,14 @@ def run_in_wind(args) -> dict:
     out = d.as_dict()
     out.update({"aircraft": ac.name, "wind_from_deg": args.wind_from_deg, "limit_margin": margin,
                 "length_m": args.length, "material": args.material})
+    return _ground_warnings(out, args)
+
+
+def _ground_warnings(out: dict, args) -> dict:
+    """Add ``warnings`` when --drogue-altitude puts the designed drogue below the ground (0 m)."""
+    from ..ground import stated_altitude_warnings
+
+    out["warnings"] = list(out.get("warnings", [])) + stated_altitude_warnings(drogue_altitude_from_args(args))
     return out
 
 
@@ -94,6 +102,7 @@ def table_in_wind(res: dict) -> str:
     for s in res["stages"]:
         rows.append((f"stage {s['freedom']}", f"J {s['j_m']:.2f} m: excursion {s['excursion_radius_m']:.2f} m, altitude range "
                                              f"{s['altitude_range_m']:.2f} m ({s['evaluations']} evaluations, {s['wall_s']:.0f} s)"))
+    rows += [("warning", w) for w in res.get("warnings", [])]
     return format_table(rows, "path design in wind (periodic cable states)")
 
 
@@ -119,7 +128,7 @@ def run(args) -> dict:
     out["material"] = cable.material.name
     out["drogue_mass_kg"] = args.drogue_mass
     out["drogue_cda_m2"] = args.drogue_cda
-    return out
+    return _ground_warnings(out, args)
 
 
 def table(res: dict) -> str:
@@ -152,6 +161,7 @@ def table(res: dict) -> str:
         ("strength used, MPa", res["strength_mpa"]),
         ("solver", f"{res['iterations']} SLSQP iterations, {res['evaluations']} evaluations, {res['wall_s']:.2f} s"),
     ]
+    rows += [("warning", w) for w in res.get("warnings", [])]
     return format_table(rows, "optimal orbit (paper Eqs. 47-48)")
 
 

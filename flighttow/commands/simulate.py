@@ -20,7 +20,9 @@ beta_deg, thrust_n, power_w, tow_tension_n, drogue_radius_m, drogue_altitude_m (
 cable); deviations (largest after the first two orbits); files (record .npz, plots); records
 (what --rrd/--tlog/--mavlink wrote: the tlog and the MAVLink stream as the flight runs, the rrd
 after it; ``mavlink`` says ``sent``, as UDP confirms no delivery); ground (ground_altitude_m 0,
-drogue_min_altitude_m, drogue_below_ground_s, cable_min_altitude_m) and warnings (the drogue or
+drogue_min_altitude_m, drogue_below_ground_s, cable_min_altitude_m), cable_flown (the settings
+written into the tlog: length_m, diameter_m, masses, material, drogue_mass_kg, drogue_cda_m2 and,
+for a calm orbit start, the start equilibrium; null without the cable) and warnings (the drogue or
 the cable more than 1 m below the ground, flighttow.ground).
 
 Interruption (Ctrl-C, SIGTERM, SIGHUP): the flight stops, ``flight_partial.npz`` (the record so
@@ -184,6 +186,15 @@ def _station_lines(res: dict) -> list[str]:
     return lines
 
 
+def _cable_row(res: dict) -> list:
+    """The cable and drogue flown (what the tlog's settings carry), as a table row."""
+    c = res.get("cable_flown")
+    if not c:
+        return []
+    return [("cable flown", f"{c['length_m']:g} m x {1e3 * c['diameter_m']:.4g} mm {c['material']}, {c['masses']} masses; "
+                            f"drogue {c['drogue_mass_kg']:g} kg, CdA {c['drogue_cda_m2']:g} m^2")]
+
+
 def table(res: dict) -> str:
     """Readable validation table: flown vs predicted."""
     c = res["commanded"]
@@ -195,6 +206,7 @@ def table(res: dict) -> str:
             ("commanded altitude, m", c["altitude_m"]),
             ("commanded airspeed, m/s", c["airspeed_m_s"]),
             ("orbit source", c["source"]),
+            *_cable_row(res),
             ("simulated, s", res["duration_s"]),
             ("wall, s", res["wall_s"]),
             ("real-time factor", res["realtime_factor"]),

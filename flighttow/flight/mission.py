@@ -259,6 +259,7 @@ class MissionResult:
             "deviations": self.deviations,
             "files": self.files,
             "records": self.records,
+            "cable_flown": self.record.meta.get("settings") or None,
             "ground": self.ground,
             "warnings": self.warnings,
         })
