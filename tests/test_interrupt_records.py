@@ -1,4 +1,5 @@
-"""An interrupted ``simulate`` keeps readable records (SIGINT, SIGTERM, SIGHUP: exit 130, 143, 129).
+"""An interrupted ``simulate`` keeps readable records (SIGINT, SIGTERM, SIGHUP: exit 130, 143, 129;
+SIGKILL: the last checkpoint).
 
 A real subprocess runs a 600 s flight with --tlog and --rrd, is signalled a few seconds into
 the flight, and its records are read back by independent readers: pymavlink's own tlog reader
@@ -23,16 +24,16 @@ pytest.importorskip("rerun")
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def _interrupt(tmp_path, sig):
+def _interrupt(tmp_path, sig, **env_extra):
     tlog, rrd, out = tmp_path / "x.tlog", tmp_path / "x.rrd", tmp_path / "out"
-    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    env = dict(os.environ, PYTHONPATH=str(ROOT), **env_extra)
     proc = subprocess.Popen(
         [sys.executable, "-m", "flighttow.cli", "simulate", "--aircraft", "light", "--masses", "20",
          "--duration", "600", "--tlog", str(tlog), "--rrd", str(rrd), "--out", str(out)],
         env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     deadline = time.time() + 120
     while time.time() < deadline and proc.poll() is None:  # wait until the flight is writing telemetry
-        if tlog.exists() and tlog.stat().st_size > 20000:
+        if tlog.exists() and tlog.stat().st_size > 20000 and (not env_extra or rrd.exists()):
             break
         time.sleep(0.2)
     assert proc.poll() is None, proc.communicate()
@@ -42,7 +43,7 @@ def _interrupt(tmp_path, sig):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("sig, status", [(signal.SIGINT, 130), (signal.SIGTERM, 143), (signal.SIGHUP, 129)])
+@pytest.mark.parametrize("sig, status", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
 def test_interrupted_simulate_keeps_readable_records(tmp_path, sig, status):
     from pymavlink import mavutil
 
@@ -76,3 +77,41 @@ def test_interrupted_simulate_keeps_readable_records(tmp_path, sig, status):
         assert len(list(RrdReader(str(rrd)).stream().to_chunks())) > 0
     # and the partial tlog replays with the flown cable
     assert main(["replay", str(tlog), "--json"]) == 0
+
+
+@pytest.mark.slow
+def test_killed_simulate_keeps_its_last_checkpoint(tmp_path):
+    """SIGKILL cannot be caught: the checkpoints (here every second of wall time) and the streamed
+    tlog are what is left, and every one of them is complete."""
+    from flighttow.cli import main
+    from flighttow.flight.record import FlightRecord
+    from flighttow.records import mavlink
+
+    code, _, tlog, rrd, out = _interrupt(tmp_path, signal.SIGKILL, FLIGHTTOW_CHECKPOINT_S="1")
+    assert code == -signal.SIGKILL
+    rec = FlightRecord.load(out / "flight_partial.npz")
+    assert rec.t_s[-1] > 1.0 and np.all(np.isfinite(rec.pos_enu_m))
+    track = mavlink.read_track(tlog)
+    assert track.t_s[-1] >= rec.t_s[-1] - 1.0  # the tlog runs at least to the checkpoint
+    from rerun.chunk import RrdReader
+
+    assert len(list(RrdReader(str(rrd)).stream().to_chunks())) > 0
+    assert main(["replay", str(tlog), "--json"]) == 0
+
+
+def test_sighup_takes_the_interrupt_path(capsys):
+    """SIGHUP (like SIGTERM) raises errors.Interrupted in the CLI: exit 129, one line naming it."""
+    from flighttow import cli
+    from flighttow.errors import Interrupted
+
+    saved = cli._catch_signals()
+    try:
+        with pytest.raises(Interrupted) as exc:
+            os.kill(os.getpid(), signal.SIGHUP)
+            time.sleep(1.0)
+    finally:
+        cli._restore_signals(saved)
+    exc.value.written = ["a.tlog (tlog, 10 records)"]
+    assert cli._interrupted("simulate", exc.value) == 129
+    assert capsys.readouterr().err == "flighttow simulate: interrupted by SIGHUP; kept a.tlog (tlog, 10 records)\n"
+    assert signal.getsignal(signal.SIGHUP) is saved[signal.SIGHUP]

@@ -250,7 +250,8 @@ def fly(setup: FlightSetup, load: TowLoad | None = None, *, autopilot: OrbitAuto
     stderr is a terminal). ``fdm``: an existing ``JSBSimAircraft`` (otherwise one is made).
     ``monitor``: optional callable ``(fdm, state, applied_force_enu_n)`` after every JSBSim
     control step, with the force that was applied during it (tests); a monitor with a ``start``
-    method gets the initial state through it first (``records.FlightTelemetry``).
+    method gets the initial state through it first (``records.FlightTelemetry``); one with
+    ``checkpoint_due()`` and ``checkpoint(record)`` gets the record so far whenever it is due.
     Raises ``SimulationError`` (with ``.partial``) when the flight leaves its envelope; an
     interruption (KeyboardInterrupt, ``errors.Interrupted``) propagates with ``.partial`` set to
     what was recorded up to it.
@@ -321,6 +322,7 @@ def fly(setup: FlightSetup, load: TowLoad | None = None, *, autopilot: OrbitAuto
 
     if monitor is not None and hasattr(monitor, "start"):
         monitor.start(fdm, st, force)  # a recording monitor also sees the state at t = 0
+    due = getattr(monitor, "checkpoint_due", None)  # a monitor that keeps the record so far on disk
     last_force = None
     try:
         for k in range(n_steps + 1):
@@ -368,6 +370,8 @@ def fly(setup: FlightSetup, load: TowLoad | None = None, *, autopilot: OrbitAuto
             st = fdm.state()
             if monitor is not None:
                 monitor(fdm, st, force)
+                if due is not None and due():
+                    monitor.checkpoint(_record(setup, frame, ap, rec, i_rec, fdm))
             pe = st.pos_enu_m
             if not math.isfinite(st.airspeed_m_s + pe[0] + pe[1] + pe[2] + st.bank_wind_rad):
                 fail("non-finite aircraft state")

@@ -32,6 +32,7 @@ tests/test_flight_nocable.py.
 from __future__ import annotations
 
 import math
+import os
 import time
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -428,27 +429,75 @@ def _shield_signals() -> None:
             signal.signal(sig, signal.SIG_IGN)
 
 
-def _keep_interrupted(m: Mission, exc, load, sink, settings: dict, start_unix_s: float) -> None:
-    """An interrupted flight: write its partial record (npz, rrd) and close the streamed tlog; sets ``exc.written``."""
+CHECKPOINT_WALL_S = float(os.environ.get("FLIGHTTOW_CHECKPOINT_S", "30"))
+"""Wall time between checkpoints of a flight's record (``FLIGHTTOW_CHECKPOINT_S`` overrides)."""
+
+
+def _write_partial(m: Mission, partial, load, settings: dict, start_unix_s: float) -> list:
+    """Write the record so far as ``flight_partial.npz`` and the rrd, each to a temporary file then
+    renamed (a reader never sees half a file); returns "path (what)" strings."""
     from ..records import write_records
 
+    written = []
+    if partial is None or not partial.n_samples:
+        return written
+    partial.meta.update(settings=settings, start_unix_s=start_unix_s)
+    _attach_nodes(partial, load, m.cable)
+    m.output_dir.mkdir(parents=True, exist_ok=True)
+    path = m.output_dir / "flight_partial.npz"
+    tmp = m.output_dir / ".flight_partial.tmp.npz"
+    partial.save(tmp)
+    os.replace(tmp, path)
+    written.append(f"{path} (flight record, {partial.t_s[-1]:.1f} s)")
+    if m.records.rrd:
+        rrd = Path(m.records.rrd)
+        tmp = rrd.with_name(f".{rrd.name}.tmp")
+        write_records(replace(m.records, mavlink=None, tlog=None, rrd=str(tmp)), partial)
+        os.replace(tmp, rrd)
+        written.append(f"{rrd} (rerun recording)")
+    return written
+
+
+class _FlightMonitor:
+    """The flight loop's monitor: the telemetry sink (tlog, live stream) and the checkpoints that
+    keep ``flight_partial.npz`` and the rrd of the record so far on disk every ``CHECKPOINT_WALL_S``
+    of wall time (so even a killed run leaves readable records of most of what it flew)."""
+
+    def __init__(self, m: Mission, load, sink, settings: dict, start_unix_s: float):
+        self.m, self.load, self.sink, self.settings, self.start_unix_s = m, load, sink, settings, start_unix_s
+        self.next_wall_s = time.monotonic() + CHECKPOINT_WALL_S
+        self.checkpoints = 0
+
+    def start(self, fdm, st, force_enu_n) -> None:
+        """The state at t = 0."""
+        if self.sink is not None:
+            self.sink.start(fdm, st, force_enu_n)
+
+    def __call__(self, fdm, st, force_enu_n) -> None:
+        if self.sink is not None:
+            self.sink(fdm, st, force_enu_n)
+
+    def checkpoint_due(self) -> bool:
+        """True when the next checkpoint's wall time has come."""
+        return time.monotonic() >= self.next_wall_s
+
+    def checkpoint(self, partial) -> None:
+        """Write the record so far (and flush the tlog)."""
+        if self.sink is not None and self.sink.writer is not None:
+            self.sink.writer.f.flush()
+        _write_partial(self.m, partial, self.load, self.settings, self.start_unix_s)
+        self.checkpoints += 1
+        self.next_wall_s = time.monotonic() + CHECKPOINT_WALL_S
+
+
+def _keep_interrupted(m: Mission, exc, load, sink, settings: dict, start_unix_s: float) -> None:
+    """An interrupted flight: write its partial record (npz, rrd) and close the streamed tlog; sets ``exc.written``."""
     _shield_signals()
     written = []
     if sink is not None:
         for kind, info in sink.close().items():
             written.append(f"{info.get('path', info.get('url'))} ({kind}, {info.get('records', info.get('packets'))} records)")
-    partial = getattr(exc, "partial", None)
-    if partial is not None and partial.n_samples:
-        partial.meta.update(settings=settings, start_unix_s=start_unix_s)
-        _attach_nodes(partial, load, m.cable)
-        m.output_dir.mkdir(parents=True, exist_ok=True)
-        path = m.output_dir / "flight_partial.npz"
-        partial.save(path)
-        written.append(f"{path} (flight record, {partial.t_s[-1]:.1f} s)")
-        if m.records.rrd:
-            info = write_records(replace(m.records, mavlink=None, tlog=None), partial)["rrd"]
-            written.append(f"{info.get('path', m.records.rrd)} (rerun recording)")
-    exc.written = written
+    exc.written = written + _write_partial(m, getattr(exc, "partial", None), load, settings, start_unix_s)
 
 
 def _fly(m: Mission, setup, load, progress, schedule=None, settings=None):
@@ -460,8 +509,9 @@ def _fly(m: Mission, setup, load, progress, schedule=None, settings=None):
     settings = dict(settings or {})
     start_unix_s = time.time()  # t = 0 of the flight in the telemetry and the record
     sink = _telemetry_sink(m, setup, load, settings, start_unix_s)
+    monitor = _FlightMonitor(m, load, sink, settings, start_unix_s)
     try:
-        rec = fly(setup, load, progress=progress, monitor=sink, schedule=schedule)
+        rec = fly(setup, load, progress=progress, monitor=monitor, schedule=schedule)
     except SimulationError as exc:
         if sink is not None:
             sink.close()
@@ -476,6 +526,8 @@ def _fly(m: Mission, setup, load, progress, schedule=None, settings=None):
         _keep_interrupted(m, exc, load, sink, settings, start_unix_s)
         raise
     rec.meta.update(settings=settings, start_unix_s=start_unix_s)
+    if monitor.checkpoints:  # the whole record follows: no stale partial beside it
+        (m.output_dir / "flight_partial.npz").unlink(missing_ok=True)
     return _attach_nodes(rec, load, m.cable), ({} if sink is None else sink.close())
 
 
