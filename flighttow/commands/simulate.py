@@ -25,9 +25,10 @@ written into the tlog: length_m, diameter_m, masses, material, drogue_mass_kg, d
 for a calm orbit start, the start equilibrium; null without the cable) and warnings (the drogue or
 the cable more than 1 m below the ground, flighttow.ground).
 
-Interruption (Ctrl-C, SIGTERM, SIGHUP): the flight stops, ``flight_partial.npz`` (the record so
-far), the rrd of it and the tlog written so far are kept, one line on stderr says so, exit
-status 130, 143 or 129. The tlog carries the cable, drogue and start equilibrium flown as
+Records as the flight runs: the tlog and the MAVLink stream as it goes; ``flight_partial.npz``
+(the record so far) and the rrd of it every 30 s of wall time (FLIGHTTOW_CHECKPOINT_S).
+Interruption (Ctrl-C, SIGTERM, SIGHUP): the flight stops, both are written once more, the tlog
+is closed, one line on stderr says what was kept, exit status 130, 143 or 129. The tlog carries the cable, drogue and start equilibrium flown as
 STATUSTEXT ``ft:KEY=VALUE`` messages (flighttow.records.settings), which ``replay`` uses.
 
 Straight start (``--start straight [--transition-after S]``, calm air, no kick): the aircraft

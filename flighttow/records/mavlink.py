@@ -445,6 +445,9 @@ class LiveLink:
     def __init__(self, url: str = "udpout:127.0.0.1:14550", pace: float = 1.0):
         if pace < 0 or not math.isfinite(pace):
             raise ValueError(f"pace = {pace} must be >= 0 (0: as fast as possible)")
+        m = re.fullmatch(r"(udpout|udpin|udp|udpbcast|tcp|tcpin):([^:]*):(\d+)", str(url))
+        if m and not 1 <= int(m.group(3)) <= 65535:
+            raise ValueError(f"mavlink = {url!r}: port {m.group(3)} is out of range: valid range is [1, 65535]")
         try:
             self.conn = mavutil.mavlink_connection(url, source_system=1, input=False)
         except Exception as exc:  # pymavlink raises many types for bad URLs
