@@ -55,7 +55,8 @@ def _raise_interrupted(signum, frame):
 
 def _catch_signals() -> dict:
     """SIGTERM and SIGHUP raise ``errors.Interrupted`` (like SIGINT's KeyboardInterrupt) so that a
-    run ends through the same cleanup; returns the previous handlers (main thread only)."""
+    run ends through the same cleanup, unless the process was started with them ignored (``nohup``;
+    SIGINT likewise stays ignored in a background job); returns the previous handlers (main thread only)."""
     import signal
     import threading
 
@@ -63,7 +64,8 @@ def _catch_signals() -> dict:
         return {}
     saved = {}
     for sig in (signal.SIGTERM, signal.SIGHUP):
-        saved[sig] = signal.signal(sig, _raise_interrupted)
+        if signal.getsignal(sig) is not signal.SIG_IGN:  # an ignored signal stays ignored (nohup)
+            saved[sig] = signal.signal(sig, _raise_interrupted)
     saved[signal.SIGINT] = signal.getsignal(signal.SIGINT)
     return saved
 

@@ -38,7 +38,7 @@ def test_simulate_tlog_then_replay_reproduces_the_flight(tmp_path):
     from flighttow.records import mavlink
 
     tlog, out = tmp_path / "a.tlog", tmp_path / "sim"
-    assert main(["simulate", "--aircraft", "light", "--duration", "40", "--masses", "20", "--tlog", str(tlog),
+    assert main(["simulate", "--aircraft", "light", "--duration", "40", "--masses", "50", "--tlog", str(tlog),
                  "--out", str(out), "--json"]) == 0
     flown = FlightRecord.load(out / "flight.npz")
     d_mm = flown.meta["settings"]["diameter_m"] * 1e3
