@@ -31,6 +31,7 @@ tests/test_flight_nocable.py.
 
 from __future__ import annotations
 
+import contextlib
 import math
 import os
 import time
@@ -419,14 +420,22 @@ def _telemetry_sink(m: Mission, setup, load, settings: dict, start_unix_s: float
                            load=load, settings=settings, start_unix_s=start_unix_s)
 
 
-def _shield_signals() -> None:
-    """Ignore further SIGINT/SIGTERM/SIGHUP while an interrupted run writes what it kept."""
+@contextlib.contextmanager
+def _shield_signals():
+    """Ignore further SIGINT/SIGTERM/SIGHUP while an interrupted run writes what it kept (the
+    previous handlers come back afterwards)."""
     import signal
     import threading
 
+    saved = {}
     if threading.current_thread() is threading.main_thread():
         for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
-            signal.signal(sig, signal.SIG_IGN)
+            saved[sig] = signal.signal(sig, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        for sig, handler in saved.items():
+            signal.signal(sig, handler)
 
 
 CHECKPOINT_WALL_S = float(os.environ.get("FLIGHTTOW_CHECKPOINT_S", "30"))
@@ -492,12 +501,12 @@ class _FlightMonitor:
 
 def _keep_interrupted(m: Mission, exc, load, sink, settings: dict, start_unix_s: float) -> None:
     """An interrupted flight: write its partial record (npz, rrd) and close the streamed tlog; sets ``exc.written``."""
-    _shield_signals()
-    written = []
-    if sink is not None:
-        for kind, info in sink.close().items():
-            written.append(f"{info.get('path', info.get('url'))} ({kind}, {info.get('records', info.get('packets'))} records)")
-    exc.written = written + _write_partial(m, getattr(exc, "partial", None), load, settings, start_unix_s)
+    with _shield_signals():
+        written = []
+        if sink is not None:
+            for kind, info in sink.close().items():
+                written.append(f"{info.get('path', info.get('url'))} ({kind}, {info.get('records', info.get('packets'))} records)")
+        exc.written = written + _write_partial(m, getattr(exc, "partial", None), load, settings, start_unix_s)
 
 
 def _fly(m: Mission, setup, load, progress, schedule=None, settings=None):
