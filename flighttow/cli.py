@@ -3,7 +3,12 @@
 Sub-commands live in ``flighttow/commands/<name>.py``; each defines ``register(subparsers)``
 which adds its parser and sets ``func`` to a callable ``run(args) -> dict`` (SI units) and
 ``table`` to a callable ``table(result) -> str``. Exit status: 0 for an answer, 2 for invalid
-input (ValueError), 1 for a solver or simulation failure.
+input (ValueError), 1 for a solver or simulation failure, or a file that could not be written
+(OSError: a full disk, a folder removed during the run), 130/143/129 when interrupted by
+SIGINT/SIGTERM/SIGHUP.
+
+JSON output never holds NaN or Infinity (not JSON): ``finite_json`` turns any non-finite number
+into null and lists where it did, and why, under ``"null_values"``.
 """
 
 from __future__ import annotations
@@ -25,6 +30,9 @@ def build_parser() -> argparse.ArgumentParser:
             "optimal orbits, and closed-loop JSBSim flight with the cable. SI units throughout."
         ),
     )
+    from . import __version__
+
+    parser.add_argument("--version", action="version", version=f"flighttow {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     for name in COMMANDS:
         try:
@@ -45,6 +53,36 @@ def _json_default(obj):
     if isinstance(obj, np.ndarray):
         return obj.tolist()
     raise TypeError(f"cannot serialise {type(obj).__name__}")
+
+
+def finite_json(obj, path: str = "", nulls: dict | None = None):
+    """``obj`` with every non-finite float replaced by None; ``nulls`` collects {path: reason}."""
+    import math
+
+    import numpy as np
+
+    if isinstance(obj, np.ndarray):
+        obj = obj.tolist()
+    elif isinstance(obj, np.generic):
+        obj = obj.item()
+    if isinstance(obj, float) and not math.isfinite(obj):
+        if nulls is not None:
+            nulls[path or "."] = f"not a finite number ({obj!r})"
+        return None
+    if isinstance(obj, dict):
+        return {k: finite_json(v, f"{path}.{k}" if path else str(k), nulls) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [finite_json(v, f"{path}[{i}]", nulls) for i, v in enumerate(obj)]
+    return obj
+
+
+def dumps(result: dict) -> str:
+    """The JSON text of a command's result: strict JSON (no NaN/Infinity), see ``finite_json``."""
+    nulls: dict = {}
+    clean = finite_json(result, "", nulls)
+    if nulls and isinstance(clean, dict):
+        clean.setdefault("null_values", {}).update(nulls)
+    return json.dumps(clean, default=_json_default, allow_nan=False)
 
 
 def main(argv=None) -> int:
@@ -76,9 +114,13 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:
         print(f"flighttow {args.command}: interrupted", file=sys.stderr)
         return 130
+    except OSError as exc:
+        where = f" '{exc.filename}'" if getattr(exc, "filename", None) else ""
+        print(f"flighttow {args.command}: could not write{where}: {exc.strerror or exc}", file=sys.stderr)
+        return 1
     try:
         if getattr(args, "json", False):
-            print(json.dumps(result, default=_json_default, allow_nan=True))
+            print(dumps(result))
         else:
             print(args.table(result))
         sys.stdout.flush()

@@ -285,6 +285,10 @@ class _Problem:
         return gf, gc
 
 
+DIAMETER_BOUNDS_M = (0.05e-3, 50e-3)
+"""The optimiser's cable diameter bounds, m."""
+
+
 def _stall_speed(ac: AircraftSpec, altitude_m: float) -> float:
     rho = float(isa(altitude_m)[2])
     return math.sqrt(2.0 * ac.mass_kg * G0 / (rho * ac.area_m2 * ac.cl_max))
@@ -298,7 +302,9 @@ def _start_diameter(ac, cable_template, drogue, strength_pa, drogue_altitude_m, 
             eq = solve_equilibrium(replace(cable_template, diameter_m=d), drogue, v_m_s / omega, omega, drogue_altitude_m)
         except SolverError:
             return d
-        d_new = max(0.3e-3, 1.1 * min_diameter_m(eq.max_tension_n, strength_pa))
+        # within the optimiser's diameter bounds (0.05..50 mm): a weak material is then an
+        # infeasible design with its reason, not an out-of-range cable
+        d_new = min(DIAMETER_BOUNDS_M[1], max(0.3e-3, 1.1 * min_diameter_m(eq.max_tension_n, strength_pa)))
         if abs(d_new - d) < 1e-3 * d:
             return d_new
         d = d_new
@@ -370,7 +376,8 @@ def optimize_orbit(
     d0 = _start_diameter(ac, cable_template, drogue, sigma, zd, 1.5 * v_s, w_c)
     scale = (1.5 * v_s / w_c, w_c, d0)
     prob = _Problem(ac, cable_template, drogue, sigma, zd, scale)
-    bounds = [(20.0 / scale[0], 20000.0 / scale[0]), (0.005 / scale[1], 2.0 / scale[1]), (0.05e-3 / scale[2], 50e-3 / scale[2])]
+    bounds = [(20.0 / scale[0], 20000.0 / scale[0]), (0.005 / scale[1], 2.0 / scale[1]),
+              (DIAMETER_BOUNDS_M[0] / scale[2], DIAMETER_BOUNDS_M[1] / scale[2])]
 
     best, best_bad = _grid_start(prob, d0, v_s, *grid)
     if best is None:

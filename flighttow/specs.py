@@ -24,6 +24,17 @@ from .units import DEG, HP
 # validation
 
 
+def shown(value) -> str:
+    """A value as the user would have typed it: plain numbers (never ``np.float64(...)``)."""
+    import numbers
+
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        return repr(value)
+    if isinstance(value, numbers.Integral):
+        return str(int(value))
+    return repr(float(value))
+
+
 def check_range(name: str, value, lo=None, hi=None, *, lo_open=False, hi_open=False, unit=""):
     """Return ``float(value)`` or raise ValueError naming ``name``, the value and the range.
 
@@ -43,7 +54,7 @@ def check_range(name: str, value, lo=None, hi=None, *, lo_open=False, hi_open=Fa
     if hi is not None and (v > hi or (hi_open and v == hi)):
         bad = True
     if bad:
-        raise ValueError(f"{name} = {value!r}{u} is out of range: valid range is {rng}")
+        raise ValueError(f"{name} = {shown(value)}{u} is out of range: valid range is {rng}")
     return v
 
 
@@ -65,10 +76,10 @@ def check_wind(speed_m_s=None, from_deg=None, shear_exponent=None, ref_altitude_
 def check_int(name: str, value, lo: int, hi: int | None = None) -> int:
     """Return ``int(value)`` or raise ValueError naming ``name`` and the valid range."""
     if isinstance(value, bool) or not float(value).is_integer():
-        raise ValueError(f"{name} = {value!r} must be an integer >= {lo}")
+        raise ValueError(f"{name} = {shown(value)} must be an integer >= {lo}")
     v = int(value)
     if v < lo or (hi is not None and v > hi):
-        raise ValueError(f"{name} = {value!r} is out of range: valid range is [{lo}, {hi if hi else 'inf'}]")
+        raise ValueError(f"{name} = {shown(value)} is out of range: valid range is [{lo}, {hi if hi else 'inf'}]")
     return v
 
 
@@ -179,6 +190,63 @@ class DrogueSpec:
         check_range("drogue CdA", self.cda_m2, 0, 1e3, unit="m^2")
 
 
+CABLE_RANGES = {"length": (1.0, 1.0e5, "m"), "diameter-mm": (0.01, 100.0, "mm"), "masses": (2, 5000)}
+"""The cable options' valid ranges as the user types them (length m, diameter mm, mass count)."""
+
+MIN_SEGMENT_M = 0.5
+"""Shortest unstrained segment length/masses a command accepts, m (the explicit integrator's
+step falls with it: 0.5 m of Spectra is a 42 microsecond substep)."""
+
+MIN_DROGUE_MASS_PER_CDA = 0.1
+"""Least drogue mass per m^2 of drag area for the time-domain cable, kg/m^2: a lighter drogue's
+drag time constant m / (rho C_D A V) falls below the integrator's substep and it diverges."""
+
+
+def check_cable_options(length_m, diameter_mm, masses) -> tuple[float, float | None, int]:
+    """The cable options checked against ``CABLE_RANGES`` and ``MIN_SEGMENT_M`` (diameter None:
+    chosen by the command)."""
+    lo, hi, unit = CABLE_RANGES["length"]
+    length = check_range("length", length_m, lo, hi, unit=unit)
+    d = None
+    if diameter_mm is not None:
+        lo, hi, unit = CABLE_RANGES["diameter-mm"]
+        d = check_range("diameter-mm", diameter_mm, lo, hi, unit=unit)
+    lo, hi = CABLE_RANGES["masses"]
+    n = check_int("masses", masses, lo, hi)
+    if length / n < MIN_SEGMENT_M:
+        raise ValueError(f"masses = {n} is too many for length = {shown(length_m)} m: segments would be "
+                         f"{length / n:.3g} m, at least {MIN_SEGMENT_M} m (at most {int(length // MIN_SEGMENT_M)} masses)")
+    return length, d, n
+
+
+def check_drogue_for_time_domain(mass_kg: float, cda_m2: float) -> None:
+    """Refuse a drogue too light for its drag area in a time simulation (``MIN_DROGUE_MASS_PER_CDA``)."""
+    if cda_m2 > 0 and mass_kg < MIN_DROGUE_MASS_PER_CDA * cda_m2:
+        raise ValueError(f"drogue-mass = {shown(mass_kg)} kg is too light for drogue-cda = {shown(cda_m2)} m^2 in a time "
+                         f"simulation: at least {MIN_DROGUE_MASS_PER_CDA * cda_m2:g} kg ({MIN_DROGUE_MASS_PER_CDA} kg per m^2 "
+                         "of drag area; 0 kg with 0 m^2 is the bare cable)")
+
+
+ORBIT_RANGES = {"radius": (1.0, 1.0e5, "m"), "omega": (1.0e-3, 10.0, "rad/s")}
+"""A towpoint orbit's valid ranges: radius m, angular rate rad/s (a period of at most 105 min)."""
+
+MAX_ORBIT_SPEED_M_S = 700.0
+"""Fastest towpoint speed r omega accepted, m/s (Mach 2 at sea level; the crossflow
+coefficients of Eqs. 18-21 are not meant beyond)."""
+
+
+def check_orbit(radius_m, omega_rad_s) -> tuple[float, float]:
+    """``--radius``/``--omega`` checked against ``ORBIT_RANGES`` and ``MAX_ORBIT_SPEED_M_S``."""
+    lo, hi, unit = ORBIT_RANGES["radius"]
+    r = check_range("radius", radius_m, lo, hi, unit=unit)
+    lo, hi, unit = ORBIT_RANGES["omega"]
+    w = check_range("omega", omega_rad_s, lo, hi, unit=unit)
+    if r * w > MAX_ORBIT_SPEED_M_S:
+        raise ValueError(f"radius x omega = {shown(radius_m)} m x {shown(omega_rad_s)} rad/s = {r * w:.4g} m/s: the towpoint "
+                         f"speed must be at most {MAX_ORBIT_SPEED_M_S:g} m/s")
+    return r, w
+
+
 # --------------------------------------------------------------------------------------------
 # aircraft
 
@@ -269,13 +337,15 @@ class AircraftSpec:
         margin = check_range("limit-margin", margin, 0.0, 0.5)
         spec = self
         if cl_max is not None:
-            cl_max = check_range("cl-max", cl_max, 0, 5, lo_open=True)
+            # C_D0 falls by 0.1 per unit of C_Lmax removed and must stay positive
+            lo = max(0.1, round(self.cl_max - 10.0 * self.cd0, 6))
+            cl_max = check_range("cl-max", cl_max, lo, 5, lo_open=True)
             spec = replace(spec, cl_max=cl_max, cd0=spec.cd0 + 0.1 * (cl_max - self.cl_max))
         if bank_max_deg is not None:
-            check_range("bank-max-deg", bank_max_deg, 0, 90, lo_open=True, hi_open=True, unit="deg")
+            check_range("bank-max-deg", bank_max_deg, 5, 89, unit="deg")
             spec = replace(spec, bank_max_rad=float(bank_max_deg) * DEG)
         if load_factor_max is not None:
-            check_range("load-factor-max", load_factor_max, 1, 20, lo_open=True)
+            check_range("load-factor-max", load_factor_max, 1.1, 20)
             spec = replace(spec, load_factor_max=float(load_factor_max))
         if margin > 0:
             f = 1.0 - margin

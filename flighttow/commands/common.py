@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import math
 
-from ..specs import CableSpec, DrogueSpec, check_range, material
+from ..specs import CableSpec, DrogueSpec, check_cable_options, check_range, material
 
 
 class _Formatter(argparse.ArgumentDefaultsHelpFormatter, argparse.RawDescriptionHelpFormatter):
@@ -29,32 +29,27 @@ def add_command(sub, name: str, help_text: str, description: str, run, table):
 def add_cable_options(p, *, diameter_default: float | None = 1.0):
     """The common cable and drogue options (defaults: the paper's baseline)."""
     g = p.add_argument_group("cable and drogue (defaults: the paper's baseline)")
-    g.add_argument("--length", type=float, default=3000.0, metavar="M", help="unstrained cable length, m")
+    g.add_argument("--length", type=float, default=3000.0, metavar="M", help="unstrained cable length, m, in [1, 100000]")
     g.add_argument(
         "--diameter-mm", type=float, default=diameter_default, metavar="D",
-        help="cable diameter, mm" + (" (default: chosen by the command)" if diameter_default is None else ""),
+        help="cable diameter, mm, in [0.01, 100]" + (" (default: chosen by the command)" if diameter_default is None else ""),
     )
-    g.add_argument("--masses", type=int, default=200, metavar="N", help="number of lumped masses n (>= 2)")
+    g.add_argument("--masses", type=int, default=200, metavar="N", help="number of lumped masses n, in [2, 5000], with segments length/n of at least 0.5 m")
     g.add_argument(
         "--material", default="spectra", metavar="NAME",
         help="cable material from the paper's Table 1: steel, aluminium, nylon, spectra, plasma",
     )
-    g.add_argument("--drogue-mass", type=float, default=10.0, metavar="KG", help="drogue mass, kg")
-    g.add_argument("--drogue-cda", type=float, default=2.0, metavar="M2", help="drogue drag area C_D A_d, m^2")
-    g.add_argument("--drogue-altitude", type=float, default=0.0, metavar="M", help="drogue altitude above sea level, m")
+    g.add_argument("--drogue-mass", type=float, default=10.0, metavar="KG", help="drogue mass, kg, in [0, 100000] (time simulations: at least 0.1 kg per m^2 of drag area)")
+    g.add_argument("--drogue-cda", type=float, default=2.0, metavar="M2", help="drogue drag area C_D A_d, m^2, in [0, 1000]")
+    g.add_argument("--drogue-altitude", type=float, default=0.0, metavar="M", help="drogue altitude above sea level, m, in [-500, 20000]")
     return g
 
 
 def cable_from_args(args, diameter_mm: float | None = None) -> CableSpec:
     """CableSpec from the common options (``diameter_mm`` overrides ``--diameter-mm``)."""
     d_mm = args.diameter_mm if diameter_mm is None else diameter_mm
-    d_mm = check_range("diameter-mm", d_mm, 0, 100, lo_open=True, unit="mm")
-    return CableSpec(
-        length_m=check_range("length", args.length, 0, 1e6, lo_open=True, unit="m"),
-        diameter_m=d_mm * 1e-3,
-        n_masses=args.masses,
-        material=material(args.material),
-    )
+    length, d_mm, n = check_cable_options(args.length, d_mm, args.masses)
+    return CableSpec(length_m=length, diameter_m=d_mm * 1e-3, n_masses=n, material=material(args.material))
 
 
 def drogue_from_args(args) -> DrogueSpec:

@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from ..specs import check_range
+from ..outputs import check_outputs, figure_path
+from ..specs import check_orbit, check_range
 from .common import (
     add_cable_options,
     add_command,
@@ -25,13 +26,13 @@ def register(sub):
         run,
         table,
     )
-    p.add_argument("--radius", type=float, required=True, metavar="M", help="towpoint (aircraft) orbit radius r, m")
-    p.add_argument("--omega", type=float, required=True, metavar="RAD_S", help="orbit angular rate omega, rad/s")
+    p.add_argument("--radius", type=float, required=True, metavar="M", help="towpoint (aircraft) orbit radius r, m, in [1, 100000]")
+    p.add_argument("--omega", type=float, required=True, metavar="RAD_S", help="orbit angular rate omega, rad/s, in [0.001, 10] (towpoint speed r omega at most 700 m/s)")
     add_cable_options(p)
     p.add_argument("--stability", action="store_true", help="linearise and report eigenvalues (nondimensional time omega t)")
     p.add_argument("--full-spectrum", action="store_true", help="with --stability: dense eigen-solver over all 6n eigenvalues")
     p.add_argument("--modes", type=int, default=10, metavar="K", help="with --stability: number of least-damped modes reported")
-    p.add_argument("--plot", metavar="FILE.png", help="write the cable shape (3-D and projections; with --stability the first six modes)")
+    p.add_argument("--plot", metavar="FILE.png", help="write the cable shape (3-D and projections; with --stability the first six modes); .png is added when FILE has no figure suffix (.png, .pdf, .svg, .jpg)")
     p.add_argument("--rrd", metavar="FILE.rrd", help="write the cable shape to a rerun recording")
 
 
@@ -39,11 +40,12 @@ def run(args) -> dict:
     """Solve, optionally analyse stability, write the optional files; return the JSON dict."""
     from ..equilibrium import solve_equilibrium
 
-    radius = check_range("radius", args.radius, 0, 1e5, lo_open=True, unit="m")
-    omega = check_range("omega", args.omega, 0, 10, lo_open=True, unit="rad/s")
+    radius, omega = check_orbit(args.radius, args.omega)
     check_range("modes", args.modes, 1, 1000)
     cable = cable_from_args(args)
     drogue = drogue_from_args(args)
+    plot = None if args.plot is None else figure_path("--plot", args.plot)
+    check_outputs({"--plot": plot, "--rrd": args.rrd})
     eq = solve_equilibrium(cable, drogue, radius, omega, drogue_altitude_from_args(args))
     out = eq.as_dict()
     out.update(
@@ -63,7 +65,7 @@ def run(args) -> dict:
     if args.plot:
         from ..plots import plot_equilibrium
 
-        out["plot"] = plot_equilibrium(eq, args.plot, stability=st)
+        out["plot"] = plot_equilibrium(eq, plot, stability=st)
     if args.rrd:
         from ..records.rerun_log import write_cable_rrd
 

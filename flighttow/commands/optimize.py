@@ -25,14 +25,10 @@ from .trim import add_aircraft_options, aircraft_from_args
 
 def cable_template_from_args(args):
     """CableSpec for the optimiser (its diameter is only the first guess)."""
-    from ..specs import CableSpec, check_int, material
+    from ..specs import CableSpec, check_cable_options, material
 
-    return CableSpec(
-        length_m=check_range("length", args.length, 0, 1e6, lo_open=True, unit="m"),
-        diameter_m=1e-3,
-        n_masses=check_int("masses", args.masses, 2, 100000),
-        material=material(args.material),
-    )
+    length, _, n = check_cable_options(args.length, None, args.masses)
+    return CableSpec(length_m=length, diameter_m=1e-3, n_masses=n, material=material(args.material))
 
 
 def run_in_wind(args) -> dict:
@@ -107,7 +103,7 @@ def run(args) -> dict:
     ac = aircraft_from_args(args)
     strength = None
     if args.strength_mpa is not None:
-        strength = check_range("strength-mpa", args.strength_mpa, 0, None, lo_open=True, unit="MPa") * 1e6
+        strength = check_range("strength-mpa", args.strength_mpa, 1, 10000, unit="MPa") * 1e6
     cable = cable_template_from_args(args)
     design = optimize_orbit(
         ac, cable, drogue_from_args(args), strength_pa=strength,
@@ -166,7 +162,7 @@ def register(sub):
     add_aircraft_options(p)
     p.add_argument(
         "--strength-mpa", type=float, default=None, metavar="S",
-        help="ultimate strength sigma_ut in the strength constraint, MPa (default: the material's; the paper's Table 2 used 450)",
+        help="ultimate strength sigma_ut in the strength constraint, MPa, in [1, 10000] (default: the material's; the paper's Table 2 used 450)",
     )
     p.add_argument("--no-stability", action="store_true", help="skip the eigenvalue analysis of the optimum")
     w = p.add_argument_group("design in a steady wind (any --wind-speed switches it on)")

@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from ..specs import check_range
+from ..outputs import check_outputs
+from ..specs import check_drogue_for_time_domain, check_orbit, check_range
 from .common import (
     add_cable_options,
     add_command,
@@ -26,17 +27,17 @@ def register(sub):
         run,
         table,
     )
-    p.add_argument("--radius", type=float, required=True, metavar="M", help="towpoint orbit radius, m")
-    p.add_argument("--omega", type=float, required=True, metavar="RAD_S", help="orbit angular rate, rad/s")
-    p.add_argument("--duration", type=float, required=True, metavar="S", help="simulated time, s")
+    p.add_argument("--radius", type=float, required=True, metavar="M", help="towpoint orbit radius, m, in [1, 100000]")
+    p.add_argument("--omega", type=float, required=True, metavar="RAD_S", help="orbit angular rate, rad/s, in [0.001, 10] (towpoint speed r omega at most 700 m/s)")
+    p.add_argument("--duration", type=float, required=True, metavar="S", help="simulated time, s, in [0.1, 1e6]")
     p.add_argument("--altitude", type=float, default=None, metavar="M",
-                   help="towpoint altitude, m (default: the equilibrium's for --drogue-altitude)")
+                   help="towpoint altitude, m, in [-500, 30000] (default: the equilibrium's for --drogue-altitude)")
     p.add_argument("--start", choices=("hanging", "equilibrium"), default="hanging",
                    help="initial cable state: hanging at rest below the towpoint, or the equilibrium")
     p.add_argument("--ramp", type=float, default=None, metavar="S",
                    help="hanging start: time to ramp the orbit rate up from 0 (default one orbit period)")
     p.add_argument("--step", type=float, default=0.02, metavar="S",
-                   help="output/caller step, s (the integrator substeps at the axial stability limit)")
+                   help="output/caller step, s, in [0.0001, 1] (the integrator substeps at the axial stability limit)")
     p.add_argument("--ground", action="store_true", help="ground contact at 0 m for the drogue and the nodes")
     add_cable_options(p, diameter_default=1.0)
     p.add_argument("--rrd", metavar="FILE.rrd", help="write the run to a rerun recording")
@@ -46,19 +47,17 @@ def run(args) -> dict:
     """Run the tow simulation; return the JSON dict."""
     from ..tow import simulate_tow
 
-    res = simulate_tow(
-        cable_from_args(args),
-        drogue_from_args(args),
-        check_range("radius", args.radius, 0, 1e5, lo_open=True, unit="m"),
-        check_range("omega", args.omega, 0, 10, lo_open=True, unit="rad/s"),
-        check_range("duration", args.duration, 0, 1e6, lo_open=True, unit="s"),
-        altitude_m=args.altitude,
-        drogue_altitude_m=drogue_altitude_from_args(args),
-        start=args.start,
-        ramp_s=None if args.ramp is None else check_range("ramp", args.ramp, 0, 1e5, unit="s"),
-        step_s=check_range("step", args.step, 0, 1.0, lo_open=True, unit="s"),
-        ground=args.ground,
-    )
+    radius, omega = check_orbit(args.radius, args.omega)
+    cable, drogue = cable_from_args(args), drogue_from_args(args)
+    check_drogue_for_time_domain(drogue.mass_kg, drogue.cda_m2)
+    duration = check_range("duration", args.duration, 0.1, 1e6, unit="s")
+    altitude = None if args.altitude is None else check_range("altitude", args.altitude, -500, 30000, unit="m")
+    ramp = None if args.ramp is None else check_range("ramp", args.ramp, 0, 1e5, unit="s")
+    step = check_range("step", args.step, 1e-4, 1.0, unit="s")
+    check_outputs({"--rrd": args.rrd})
+    res = simulate_tow(cable, drogue, radius, omega, duration, altitude_m=altitude,
+                       drogue_altitude_m=drogue_altitude_from_args(args), start=args.start, ramp_s=ramp,
+                       step_s=step, ground=args.ground)
     out = res.as_dict()
     if args.rrd:
         from ..records.rerun_log import write_tow_rrd

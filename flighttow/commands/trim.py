@@ -9,7 +9,7 @@ tension_rot_n.
 
 from __future__ import annotations
 
-from ..specs import aircraft, check_range
+from ..specs import aircraft, check_orbit, check_range
 from .common import add_cable_options, add_command, cable_from_args, drogue_altitude_from_args, drogue_from_args, format_table
 
 
@@ -17,12 +17,12 @@ def add_aircraft_options(p):
     """--aircraft and the limit options shared by ``trim`` and ``optimize``."""
     g = p.add_argument_group("aircraft and limits (defaults: the paper's)")
     g.add_argument("--aircraft", required=True, metavar="NAME", help="aircraft preset: orion, light, fighter")
-    g.add_argument("--bank-max-deg", type=float, default=None, metavar="DEG", help="bank limit phi_max, deg in (0, 90) (preset: 70)")
+    g.add_argument("--bank-max-deg", type=float, default=None, metavar="DEG", help="bank limit phi_max, deg in [5, 89] (preset: 70)")
     g.add_argument(
         "--cl-max", type=float, default=None, metavar="CL",
-        help="C_Lmax (preset: 1.1); a change adds Delta C_D0 = 0.1 Delta C_Lmax (paper Sec. V.B)",
+        help="C_Lmax (preset: 1.1), at most 5; a change adds Delta C_D0 = 0.1 Delta C_Lmax (paper Sec. V.B), so it must stay above C_Lmax - 10 C_D0 of the preset",
     )
-    g.add_argument("--load-factor-max", type=float, default=None, metavar="N", help="load-factor limit n_max > 1 (preset: 4)")
+    g.add_argument("--load-factor-max", type=float, default=None, metavar="N", help="load-factor limit n_max in [1.1, 20] (preset: 4)")
     g.add_argument("--limit-margin", type=float, default=0.0, metavar="F", help="shrink every limit by this fraction (0..0.5)")
     return g
 
@@ -41,8 +41,7 @@ def run(args) -> dict:
     from ..trim import trim_turn
 
     ac = aircraft_from_args(args)
-    r = check_range("radius", args.radius, 0, 1e5, lo_open=True, unit="m")
-    w = check_range("omega", args.omega, 0, 10, lo_open=True, unit="rad/s")
+    r, w = check_orbit(args.radius, args.omega)
     cable, drogue, zd = cable_from_args(args), drogue_from_args(args), drogue_altitude_from_args(args)
     eq = solve_equilibrium(cable, drogue, r, w, zd)
     tr = trim_turn(ac, r, w, eq.towpoint_altitude_m, eq.tension_rot_n)
@@ -84,7 +83,7 @@ def register(sub):
         "pulled by the cable's top tension from the equilibrium at that orbit.", run, table,
     )
     add_aircraft_options(p)
-    p.add_argument("--radius", type=float, required=True, metavar="M", help="aircraft orbit radius r, m")
-    p.add_argument("--omega", type=float, required=True, metavar="RAD_S", help="orbit angular velocity, rad/s")
+    p.add_argument("--radius", type=float, required=True, metavar="M", help="aircraft orbit radius r, m, in [1, 100000]")
+    p.add_argument("--omega", type=float, required=True, metavar="RAD_S", help="orbit angular velocity, rad/s, in [0.001, 10] (speed r omega at most 700 m/s)")
     add_cable_options(p)
     return p
