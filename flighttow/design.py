@@ -546,6 +546,13 @@ PAPER_TABLES: dict = {
 }
 """Tables 2 and 3 of the paper copy (Williams & Trivailo), the rows it prints."""
 
+PAPER_SUSPECT_ROWS: dict = {
+    ("L2km", "light"): "misprint suspected: its Table 3 drogue radius does not follow from its Table 2 inputs, and at "
+                       "those inputs the light aircraft needs about 320 hp, over its 300 hp limit (paper NOTES.md); "
+                       "judge it on d and r_d",
+}
+"""Rows of the paper copy known to be inconsistent with the paper itself, with why."""
+
 PAPER_COLUMNS = ("radius_m", "omega_rad_s", "diameter_mm", "drogue_radius_m", "max_real_eigenvalue_nd", "cable_extension_m")
 """Order of the values in ``PAPER_TABLES`` (keys of ``OrbitDesign.as_dict``)."""
 

@@ -8,7 +8,8 @@ reads, to ``check_outputs`` first. It refuses, with ``InputError`` (exit 2) nami
 * a file output whose folder does not exist, is not a folder or is not writable, that is itself
   a folder or another non-regular file, or sits on a disk with less than ``MIN_FREE_BYTES``;
 * a folder output that exists as something other than a folder, or whose nearest existing
-  ancestor is not a writable folder (missing folders below it are created by the run);
+  ancestor is not a writable folder (missing folders below it are created by the run, and a
+  file output may go into such a folder);
 * two outputs that resolve to the same file, or an output that resolves to an input.
 
 What cannot be known before (a disk that fills up during the run) surfaces as ``OSError`` at
@@ -40,7 +41,7 @@ def _free_bytes(folder: Path) -> int | None:
         return None
 
 
-def _check_file(option: str, path: Path) -> None:
+def _check_file(option: str, path: Path, made_folders=()) -> None:
     shown = f"{option} = '{path}'"
     if path.is_dir():
         raise InputError(f"{shown} is a folder: give a file name")
@@ -49,6 +50,8 @@ def _check_file(option: str, path: Path) -> None:
     if path.exists() and not os.access(path, os.W_OK):
         raise InputError(f"{shown} exists and is not writable")
     parent = path.parent if str(path.parent) else Path(".")
+    if not parent.exists() and _key(parent) in made_folders:
+        return  # inside an output folder the run creates (checked as a folder)
     if not parent.exists():
         raise InputError(f"{shown}: its folder '{parent}' does not exist")
     if not parent.is_dir():
@@ -99,16 +102,18 @@ def check_outputs(files=None, *, folders=None, inputs=None) -> None:
     for option, p in (inputs or {}).items():
         if p is not None:
             seen[_key(Path(p))] = f"the input {option}"
+    made = set()
     for option, p in (folders or {}).items():
         if p is not None:
             _check_folder(option, Path(p))
+            made.add(_key(Path(p)))
     for option, p in (files or {}).items():
         if p is None:
             continue
         path = Path(p)
         if not str(p):
             raise InputError(f"{option} = '': give a file name")
-        _check_file(option, path)
+        _check_file(option, path, made)
         k = _key(path)
         if k in seen:
             raise InputError(f"{option} = '{p}' is the same file as {seen[k]}: give another name")

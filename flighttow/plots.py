@@ -222,7 +222,8 @@ def modes_figure(eq, stability, *, count: int = 6, title: str = ""):
     periods (``mode_traces``: the decay factored out, displacements exaggerated to 4 % of the
     cable's extent; a non-oscillatory mode as a line along its direction), the damping ratio
     and the nondimensional frequency (|Im lambda|, per radian of orbit: time omega t) in the
-    panel title.
+    panel title. Each panel names its mode by its number in the least-damped list
+    (``StabilityResult.modes``), the numbering of the ``equilibrium`` table and JSON.
     """
     modes = fundamental_modes(stability, count)
     cols = 3
@@ -238,7 +239,8 @@ def modes_figure(eq, stability, *, count: int = 6, title: str = ""):
         ax.scatter(tr[:, 0, 0], tr[:, 0, 1], tr[:, 0, 2], color="k", s=12, depthshade=False)
         lam = m.eigenvalue_nd
         kind = "" if abs(lam.imag) > 1e-9 else " (non-oscillatory)"
-        ax.set_title(f"{chr(ord('a') + k)}) mode {k + 1}{kind}\n"
+        number = next(i for i, x in enumerate(stability.modes, 1) if x is m)  # the table's numbering
+        ax.set_title(f"{chr(ord('a') + k)}) mode {number}{kind}\n"
                      f"damping ratio {m.damping_ratio:.4f}, frequency {m.frequency_nd:.4f} (nondim.)", fontsize=10)
         ax.set_xlabel("x, m", fontsize=8)
         ax.set_ylabel("y, m", fontsize=8)

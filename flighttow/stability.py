@@ -133,6 +133,28 @@ class StabilityResult:
     omega_rad_s: float
     modes: tuple
     full_spectrum: bool
+    axial_frequency_rad_s: float | None = None
+    """Highest axial frequency of the lumped cable, 2 c / L_s (c = sqrt(E / rho)); modes above half
+    of it are the lumping's axial zig-zag modes (``is_axial``). None when not known."""
+
+    def is_axial(self, mode: Mode) -> bool:
+        """True for an axial zig-zag mode: |Im lambda| omega above half of ``axial_frequency_rad_s``.
+
+        With the paper's lumping these sit near 2 c / L_s, nearly undamped, and so come high in
+        the least-damped list although they are an artefact of the discretisation, not a motion of
+        the towed system."""
+        w_ax = self.axial_frequency_rad_s
+        return w_ax is not None and abs(mode.eigenvalue_nd.imag) * self.omega_rad_s > 0.5 * w_ax
+
+    def mode_dict(self, number: int, mode: Mode) -> dict:
+        """A mode's JSON entry: the contract keys, its number in the least-damped list (1 first),
+        the frequency in rad/s and its period, and its kind (``cable`` or ``axial zig-zag``)."""
+        w = abs(mode.eigenvalue_nd.imag) * self.omega_rad_s
+        d = mode.as_dict()
+        d.update(mode=number, frequency_rad_s=w, period_s=2.0 * np.pi / w if w > 0 else None,
+                 decay_rate_1_s=mode.eigenvalue_nd.real * self.omega_rad_s,
+                 kind="axial zig-zag" if self.is_axial(mode) else "cable")
+        return d
 
     @property
     def max_real_eigenvalue_nd(self) -> float:
@@ -160,7 +182,8 @@ class StabilityResult:
             "max_real_eigenvalue_nd": self.max_real_eigenvalue_nd,
             "stable": self.stable,
             "classification": self.classification,
-            "modes": [m.as_dict() for m in self.modes[:n_modes]],
+            "modes": [self.mode_dict(k, m) for k, m in enumerate(self.modes[:n_modes], 1)],
+            "axial_frequency_rad_s": self.axial_frequency_rad_s,
         }
 
 
@@ -227,8 +250,12 @@ def eigen_analysis(lin: LinearModel, *, n_modes: int = 20, eigs: str = "sparse")
 
 def stability_of(eq: CableEquilibrium, *, n_modes: int = 20, eigs: str = "sparse") -> StabilityResult:
     """Linearise the rotating-frame model at ``eq`` and return its eigen-analysis."""
+    from dataclasses import replace
+
     lin = linearize(eq.model, eq.state(), eq.omega_rad_s, eq.towpoint_rot_m)
-    return eigen_analysis(lin, n_modes=n_modes, eigs=eigs)
+    cable = eq.model.cable
+    w_ax = 2.0 * cable.material.wave_speed_m_s / cable.segment_length_m
+    return replace(eigen_analysis(lin, n_modes=n_modes, eigs=eigs), axial_frequency_rad_s=w_ax)
 
 
 def max_real_eigenvalue_nd(eq: CableEquilibrium) -> float:

@@ -26,7 +26,10 @@ REL = 1e-7
 
 def _close(a, b, path="") -> list[str]:
     """Differences between a new JSON value ``a`` and its reference ``b`` (numbers to REL relative;
-    keys added since the reference are allowed: the contract is "add freely")."""
+    keys added since the reference are allowed: the contract is "add freely"; a reference NaN
+    may be null now: the JSON became strict, issue 11)."""
+    if a is None and isinstance(b, float) and math.isnan(b):
+        return []
     if isinstance(a, dict) and isinstance(b, dict):
         bad = [f"{path}: keys missing {sorted(set(b) - set(a))}"] if set(b) - set(a) else []
         for k in set(a) & set(b):
@@ -61,7 +64,10 @@ def test_simulate_output_unchanged(name, tmp_path):
     ref_text = (DATA / f"{name}.txt").read_text().rstrip("\n")
     bad = _close(js, ref_js)
     assert not bad, "\n".join(sorted(bad)[:20])
-    lines, ref_lines = text.splitlines(), ref_text.splitlines()
+    # lines added since the references were made: the unsettled-window warning (issue 11)
+    added = ("  NOT SETTLED:", "  run at least --duration")
+    lines = [ln for ln in text.splitlines() if not ln.startswith(added)]
+    ref_lines = ref_text.splitlines()
     assert len(lines) == len(ref_lines)
     for a, b in zip(lines, ref_lines):
         assert a == b or (name == "light_kick" and _numbers_close(a, b)), f"\n{a}\n{b}"

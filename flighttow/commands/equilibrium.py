@@ -97,10 +97,16 @@ def table(out: dict) -> str:
         lines = [
             "",
             f"Stability: {out['classification']}, max real eigenvalue {out['max_real_eigenvalue_nd']:.5f} (nondimensional, omega t)",
-            "  mode  eigenvalue (re, im)        damping  frequency",
+            "  least damped first; eigenvalue and frequency nondimensional (time omega t), then in rad/s and as a period",
+            "  mode  eigenvalue (re, im)        damping  frequency  freq, rad/s   period, s  kind",
         ]
-        for k, m in enumerate(out["modes"], 1):
+        for m in out["modes"]:
             re, im = m["eigenvalue_nd"]
-            lines.append(f"  {k:4d}  {re:+.5f} {im:+12.5f}i  {m['damping_ratio']:7.4f}  {m['frequency_nd']:9.4f}")
+            period = "-" if m["period_s"] is None else f"{m['period_s']:.4g}"
+            lines.append(f"  {m['mode']:4d}  {re:+.5f} {im:+12.5f}i  {m['damping_ratio']:7.4f}  {m['frequency_nd']:9.4f}"
+                         f"  {m['frequency_rad_s']:11.5g}  {period:>10}  {m['kind']}")
+        if any(m["kind"] != "cable" for m in out["modes"]):
+            lines.append(f"  axial zig-zag: modes near the lumped cable's axial limit 2 c / L_s = {out['axial_frequency_rad_s']:.5g} "
+                         "rad/s, an artefact of the discretisation (nearly undamped, so high in this list)")
         text += "\n".join(lines)
     return text

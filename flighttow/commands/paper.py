@@ -37,7 +37,7 @@ def _rel(ours, paper):
 
 def compare_rows(results: list) -> list:
     """Flat rows (one per case x aircraft) with ours, paper and the relative difference."""
-    from ..design import PAPER_COLUMNS, PAPER_TABLES
+    from ..design import PAPER_COLUMNS, PAPER_SUSPECT_ROWS, PAPER_TABLES
 
     rows = []
     for res in results:
@@ -48,6 +48,7 @@ def compare_rows(results: list) -> list:
             "bank_deg": res["bank_deg"], "load_factor": res["load_factor"], "lift_coefficient": res["lift_coefficient"],
             "power_w": res["power_w"], "thrust_n": res["thrust_n"], "towpoint_altitude_m": res["towpoint_altitude_m"],
             "max_tension_n": res["max_tension_n"], "wall_s": res["wall_s"], "reason": res.get("reason", ""),
+            "paper_note": PAPER_SUSPECT_ROWS.get((res["case"], res["aircraft"]), ""),
         }
         for key, _, _ in QUANTITIES:
             ours = res.get(key) if res["feasible"] else None
@@ -77,6 +78,7 @@ def markdown(rows: list, cases) -> str:
         "",
         "Each cell: ours (paper, ours/paper - 1). Cases marked * are inferred from the paper's",
         "words; the paper copy prints no values for them. Strength constraint at 450 MPa.",
+        "Rows marked (!) are inconsistent within the paper itself (a misprint is suspected): see the notes below.",
         "",
     ]
     for title, keys in (("Table 2: optimal design parameters", QUANTITIES[:3]), ("Table 3: drogue radius, stability, extension", QUANTITIES[3:])):
@@ -85,11 +87,15 @@ def markdown(rows: list, cases) -> str:
         out.append("| " + " | ".join(head) + " |")
         out.append("|" + "---|" * len(head))
         for r in rows:
-            cells = [labels.get(r["case"], r["case"]), r["aircraft"]] + [_cell(r, k, f) for k, _, f in keys]
+            flag = " (!)" if r["paper_note"] else ""
+            cells = [labels.get(r["case"], r["case"]) + flag, r["aircraft"]] + [_cell(r, k, f) for k, _, f in keys]
             cells += [r["active_constraints"] or ("-" if r["feasible"] else r["reason"]),
                       f"{r['bank_deg']:.1f}" if r["feasible"] else "-", f"{r['load_factor']:.2f}" if r["feasible"] else "-"]
             out.append("| " + " | ".join(cells) + " |")
         out.append("")
+    notes = [f"- (!) {r['case']} {r['aircraft']}: {r['paper_note']}" for r in rows if r["paper_note"]]
+    if notes:
+        out += ["## Notes on the paper's rows", ""] + notes + [""]
     return "\n".join(out)
 
 
@@ -100,7 +106,10 @@ def run(args) -> dict:
     from ..specs import aircraft
 
     workers = check_int("workers", args.workers, 1, 256)
-    strength = check_range("strength-mpa", args.strength_mpa, 0, None, lo_open=True, unit="MPa") * 1e6
+    strength = check_range("strength-mpa", args.strength_mpa, 1, 10000, unit="MPa") * 1e6
+    from ..outputs import check_outputs
+
+    check_outputs(folders={"--out": args.out})
     cases = PAPER_VARIATIONS if not args.cases else tuple(case_by_name(c.strip()) for c in args.cases.split(","))
     names = tuple(aircraft(a).name for a in (args.aircraft.split(",") if args.aircraft else AIRCRAFT_NAMES))
     os.makedirs(args.out, exist_ok=True)
@@ -158,6 +167,8 @@ def table(res: dict) -> str:
     for r in res["rows"]:
         cells = [f"{q[1]} {_cell(r, q[0], q[2])}" for q in QUANTITIES]
         extra = f"[{r['active_constraints']}]" if r["feasible"] else f"INFEASIBLE: {r['reason']}"
+        if r["paper_note"]:
+            extra += f" (!) paper row: {r['paper_note']}"
         lines.append(f"{r['case']:>9s} {r['aircraft']:<8s} " + "; ".join(cells) + " " + extra)
     lines.append("files: " + ", ".join(res["files"]))
     return "\n".join(lines)
@@ -180,10 +191,10 @@ def add_command_wrapper(sub):
         "differences where the paper copy gives them.", run, table,
     )
     p.add_argument("--out", default="paper_out", metavar="DIR", help="output folder")
-    p.add_argument("--workers", type=int, default=os.cpu_count() or 1, metavar="N", help="worker processes (1 = serial)")
+    p.add_argument("--workers", type=int, default=os.cpu_count() or 1, metavar="N", help="worker processes, 1 (serial) to 256")
     p.add_argument("--cases", default="", metavar="LIST", help="comma-separated case names (default: all 17)")
     p.add_argument("--aircraft", default="", metavar="LIST", help="comma-separated aircraft (default: orion,light,fighter)")
-    p.add_argument("--strength-mpa", type=float, default=450.0, metavar="S", help="sigma_ut in the strength constraint, MPa")
+    p.add_argument("--strength-mpa", type=float, default=450.0, metavar="S", help="sigma_ut in the strength constraint, MPa, in [1, 10000]")
     p.add_argument("--no-stability", action="store_true", help="skip the eigenvalue analyses")
     p.add_argument("--no-sweeps", action="store_true", help="skip the Fig. 3-4 sweeps")
     return p

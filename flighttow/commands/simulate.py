@@ -18,7 +18,10 @@ altitude_m, airspeed_m_s, diameter_mm, drogue_altitude_m, limit_margin, source},
 airspeed_m_s, bank_deg (wind-axis bank mu of the lift vector), roll_deg (Euler roll), alpha_deg,
 beta_deg, thrust_n, power_w, tow_tension_n, drogue_radius_m, drogue_altitude_m (null without the
 cable); deviations (largest after the first two orbits); files (record .npz, plots); records
-(what --rrd/--tlog/--mavlink wrote, flighttow.records.write_records).
+(what --rrd/--tlog/--mavlink wrote, flighttow.records.write_records); settling {settled,
+orbits_in_window, changes (last minus first whole orbit's mean of each quantity), reasons,
+suggested_duration_s}: a window that has not settled is flagged in the table with the run
+length that would settle it (flighttow.flight.steady.settling).
 
 Straight start (``--start straight [--transition-after S]``, calm air, no kick): the aircraft
 starts in straight, level flight at the orbit's altitude and airspeed on a line (a 100 km
@@ -176,6 +179,17 @@ def _station_lines(res: dict) -> list[str]:
     return lines
 
 
+def _settling_lines(res: dict) -> list[str]:
+    """The warning that the window had not settled, with the run length that would."""
+    st = res.get("settling")
+    if not st or st["settled"]:
+        return []
+    lines = ["  NOT SETTLED: the steady-state rows above are not yet the steady state (" + "; ".join(st["reasons"]) + ")"]
+    if st["suggested_duration_s"]:
+        lines.append(f"  run at least --duration {st['suggested_duration_s']:.0f}")
+    return lines
+
+
 def table(res: dict) -> str:
     """Readable validation table: flown vs predicted."""
     c = res["commanded"]
@@ -207,6 +221,7 @@ def table(res: dict) -> str:
             diff = f"{dv:+.3g}" if k.endswith("_deg") or k.endswith("altitude_m") or v["predicted"] == 0 else f"{100 * dv / v['predicted']:+.2f} %"
         lines.append(f"  {k:<18} {f:>14} {p:>14} {diff:>12}")
     lines += _wind_lines(res) + _drogue_lines(res) + _station_lines(res) + _kick_lines(res) + _start_lines(res)
+    lines += _settling_lines(res)
     d = res["deviations"]
     lines.append(f"  largest deviations: radius {d['radius_min_m']:.2f}..{d['radius_max_m']:.2f} m, "
                  f"altitude {d['altitude_max_m']:.2f} m, airspeed {d['airspeed_max_m_s']:.3f} m/s")
@@ -226,26 +241,26 @@ def register(sub):
         run, table,
     )
     p.add_argument("--aircraft", required=True, metavar="NAME", help="aircraft preset: orion, light, fighter")
-    p.add_argument("--duration", type=float, default=600.0, metavar="S", help="simulated time, s")
-    p.add_argument("--dt", type=float, default=1.0 / 120.0, metavar="S", help="JSBSim time step, s")
+    p.add_argument("--duration", type=float, default=600.0, metavar="S", help="simulated time, s, in [1, 36000]")
+    p.add_argument("--dt", type=float, default=1.0 / 120.0, metavar="S", help="JSBSim time step, s, in [0.001, 0.05]")
     p.add_argument("--no-cable", action="store_true", help="fly without the cable")
     p.add_argument("--ground", action="store_true", help="ground contact at 0 m for the drogue and cable nodes")
-    p.add_argument("--node-rate", type=float, default=1.0, metavar="HZ", help="rate at which cable node positions are recorded")
+    p.add_argument("--node-rate", type=float, default=1.0, metavar="HZ", help="rate at which cable node positions are recorded in flight.npz, [0, 100] Hz (with --rrd at least --cable-rate)")
     p.add_argument("--kick", type=float, default=0.0, metavar="M",
-                   help="displace the drogue by M metres (lower third of the cable, tapering) once settled and "
+                   help="displace the drogue by M metres, in [0, 1000] (lower third of the cable, tapering) once settled and "
                         "fit the decay against the least-damped eigenvalues")
     p.add_argument("--kick-time", type=float, default=None, metavar="S", help="time of the kick (default two orbits, at most 30 %% of the run)")
     p.add_argument("--limit-margin", type=float, default=0.05, metavar="F",
                    help="fraction by which every aircraft limit is shrunk for the default orbit (0..0.5)")
-    p.add_argument("--radius", type=float, default=None, metavar="M", help="commanded orbit radius, m (default: optimum)")
-    p.add_argument("--omega", type=float, default=None, metavar="RAD_S", help="commanded angular velocity, rad/s")
+    p.add_argument("--radius", type=float, default=None, metavar="M", help="commanded orbit radius, m, in [10, 100000] (default: optimum)")
+    p.add_argument("--omega", type=float, default=None, metavar="RAD_S", help="commanded angular velocity, rad/s, in [0.001, 10] (default: optimum)")
     p.add_argument("--altitude", type=float, default=None, metavar="M",
-                   help="commanded altitude, m (default: the cable equilibrium's towpoint altitude for --drogue-altitude)")
+                   help="commanded altitude, m, in [200, 15000] (default: the cable equilibrium's towpoint altitude for --drogue-altitude)")
     p.add_argument("--start", default="orbit", choices=("orbit", "straight"),
                    help="orbit: trimmed on the orbit with the cable in its orbit equilibrium (default); straight: straight, "
                         "level flight with the cable in its straight-tow steady state, the orbit commanded after --transition-after")
     p.add_argument("--transition-after", type=float, default=30.0, metavar="S",
-                   help="with --start straight: time at which the orbit is commanded, s")
+                   help="with --start straight: time at which the orbit is commanded, s, in [0, --duration]")
     p.add_argument("--out", default=None, metavar="DIR", help="output folder (default: ./simulate-<aircraft>)")
     w = p.add_argument_group("wind and turbulence (default: calm air)")
     w.add_argument("--wind-speed", type=float, default=None, metavar="M_S",
@@ -258,16 +273,16 @@ def register(sub):
     w.add_argument("--wind-ref-altitude", type=float, default=None, metavar="M", help="reference altitude z_ref of the profile, m (unset: 10)%(default).0s")
     w.add_argument("--turbulence", action="store_true", help="JSBSim's MIL-F-8785C (Dryden) turbulence on the aircraft")
     w.add_argument("--turbulence-severity", default="light", metavar="LEVEL", help="light, moderate or severe")
-    w.add_argument("--turbulence-seed", type=int, default=1, metavar="N", help="JSBSim's random seed for the turbulence")
+    w.add_argument("--turbulence-seed", type=int, default=1, metavar="N", help="JSBSim's random seed for the turbulence, in [0, 2147483647]")
     k = p.add_argument_group("station keeping in a steady wind (with the cable and --start orbit)")
     k.add_argument("--no-compensation", action="store_true",
                    help="fly the circle centred on the target instead of the path that holds the drogue over it")
-    k.add_argument("--drogue-gps-rate", type=float, default=2.0, metavar="HZ", help="drogue GPS fix rate for the outer loop")
-    k.add_argument("--drogue-gps-noise", type=float, default=2.0, metavar="M", help="drogue GPS noise, 1 sigma per axis, m")
-    k.add_argument("--drogue-gps-delay", type=float, default=0.2, metavar="S", help="drogue GPS latency, s")
-    k.add_argument("--drogue-gps-seed", type=int, default=1, metavar="N", help="seed of the drogue GPS noise")
+    k.add_argument("--drogue-gps-rate", type=float, default=2.0, metavar="HZ", help="drogue GPS fix rate for the outer loop, Hz, in [0.1, 50]")
+    k.add_argument("--drogue-gps-noise", type=float, default=2.0, metavar="M", help="drogue GPS noise, 1 sigma per axis, m, in [0, 100]")
+    k.add_argument("--drogue-gps-delay", type=float, default=0.2, metavar="S", help="drogue GPS latency, s, in [0, 10]")
+    k.add_argument("--drogue-gps-seed", type=int, default=1, metavar="N", help="seed of the drogue GPS noise, in [0, 4294967295]")
     k.add_argument("--keeper-gain", type=float, default=0.3, metavar="K",
-                   help="outer-loop gain: fraction of the orbit's mean drogue error removed per orbit (0 holds the designed path)")
+                   help="outer-loop gain in [0, 1]: fraction of the orbit's mean drogue error removed per orbit (0 holds the designed path)")
     add_cable_options(p, diameter_default=None)
     from ..records import add_record_options
 

@@ -37,7 +37,21 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from ..records import RecordOptions
-from ..specs import AircraftSpec, CableSpec, DrogueSpec, aircraft, check_range, check_wind, material
+from ..outputs import check_outputs
+from ..specs import (
+    ORBIT_RANGES,
+    AircraftSpec,
+    CableSpec,
+    DrogueSpec,
+    aircraft,
+    check_cable_options,
+    check_drogue_for_time_domain,
+    check_int,
+    check_orbit,
+    check_range,
+    check_wind,
+    material,
+)
 
 START_MODES = ("orbit", "straight")
 
@@ -109,19 +123,23 @@ class Mission:
         from .cosim import TURBULENCE
 
         aircraft(self.aircraft)
+        length, diameter, masses = check_cable_options(self.length_m, self.diameter_mm, self.masses)
         chk = {
             "limit_margin": check_range("limit-margin", self.limit_margin, 0.0, 0.5),
             "duration_s": check_range("duration", self.duration_s, 1.0, 36000.0, unit="s"),
             "dt_s": check_range("dt", self.dt_s, 1e-3, 0.05, unit="s"),
             "drogue_altitude_m": check_range("drogue-altitude", self.drogue_altitude_m, -500.0, 20000.0, unit="m"),
-            "length_m": check_range("length", self.length_m, 0, 1e6, lo_open=True, unit="m"),
+            "node_rate_hz": check_range("node-rate", self.node_rate_hz, 0.0, 100.0, unit="Hz"),
+            "length_m": length, "diameter_mm": diameter, "masses": masses,
+            "turbulence_seed": check_int("turbulence-seed", self.turbulence_seed, 0, 2**31 - 1),
+            "drogue_gps_seed": check_int("drogue-gps-seed", self.drogue_gps_seed, 0, 2**32 - 1),
         }
-        if self.diameter_mm is not None:
-            chk["diameter_mm"] = check_range("diameter-mm", self.diameter_mm, 0, 100, lo_open=True, unit="mm")
+        chk.update(self._checked_orbit())
         for k, v in chk.items():
             object.__setattr__(self, k, v)
-        self.cable_template  # masses and material
-        self.drogue_spec
+        self.cable_template  # material
+        if self.cable:
+            check_drogue_for_time_domain(self.drogue_spec.mass_kg, self.drogue_spec.cda_m2)
         keys = ("wind_speed_m_s", "wind_from_deg", "wind_shear_exponent", "wind_ref_altitude_m")
         for key, v in zip(keys, check_wind(*(getattr(self, k) for k in keys))):
             object.__setattr__(self, key, v)
@@ -150,6 +168,24 @@ class Mission:
             check_range("keeper-gain", self.keeper_gain, 0.0, 1.0)
         if not isinstance(self.records, RecordOptions):
             raise ValueError(f"records = {self.records!r} must be a flighttow.records.RecordOptions")
+        out = self.output_dir
+        check_outputs({"--out (flight.npz)": out / "flight.npz", "--rrd": self.records.rrd, "--tlog": self.records.tlog},
+                      folders={"--out": out})
+
+    def _checked_orbit(self) -> dict:
+        """The given parts of the orbit against their ranges (radius as ``validate_orbit`` takes
+        it, omega and the speed as ``specs.check_orbit``, altitude 200..15000 m)."""
+        out = {}
+        if self.radius_m is not None:
+            out["radius_m"] = check_range("radius", self.radius_m, 10.0, 1e5, unit="m")
+        if self.omega_rad_s is not None:
+            lo, hi, unit = ORBIT_RANGES["omega"]
+            out["omega_rad_s"] = check_range("omega", self.omega_rad_s, lo, hi, unit=unit)
+        if self.radius_m is not None and self.omega_rad_s is not None:
+            check_orbit(self.radius_m, self.omega_rad_s)
+        if self.altitude_m is not None:
+            out["altitude_m"] = check_range("altitude", self.altitude_m, 200.0, 15000.0, unit="m")
+        return out
 
     @property
     def aircraft_spec(self) -> AircraftSpec:
@@ -189,6 +225,12 @@ class Mission:
         return bool(self.compensation and self.cable and self.start == "orbit" and (self.wind_speed_m_s or 0.0) > 0.0)
 
     @property
+    def node_record_rate_hz(self) -> float:
+        """Rate at which the cable's nodes are recorded: ``node_rate_hz``, raised to the rrd's
+        ``records.cable_rate`` when a recording is asked for (its cable frames come from them)."""
+        return max(self.node_rate_hz, self.records.cable_rate if self.records.rrd else 0.0)
+
+    @property
     def output_dir(self) -> Path:
         """Folder of flight.npz and the plots."""
         return Path(self.out_dir) if self.out_dir else Path(f"simulate-{self.aircraft_spec.name}")
@@ -204,6 +246,8 @@ class MissionResult:
     and ``trim``: the cable equilibrium and the turn trim predicted at the flown orbit (None in
     wind, ``equilibrium`` None without the cable); ``start_equilibrium``: the state started
     from; ``drogue``, ``wind``, ``kick``, ``start``: the summaries (None when not applicable);
+    ``settling``: whether the window had settled (``steady.settling``: settled, reasons,
+    suggested_duration_s);
     ``files``, ``records``: what was written; ``wall_s``: wall time of the whole call.
     """
 
@@ -220,6 +264,7 @@ class MissionResult:
     wind: dict | None = None
     kick: dict | None = None
     start: dict | None = None
+    settling: dict | None = None
     station_keeping: dict | None = None
     compensation: object = None
     files: dict = field(default_factory=dict)
@@ -237,7 +282,7 @@ class MissionResult:
     def as_dict(self) -> dict:
         """The JSON object of ``flighttow simulate --json``."""
         out = {}
-        for key in ("drogue", "wind", "station_keeping", "start", "kick"):
+        for key in ("drogue", "wind", "station_keeping", "start", "kick", "settling"):
             if getattr(self, key) is not None:
                 out[key] = getattr(self, key)
         duration = self.mission.duration_s
@@ -304,7 +349,7 @@ def _tow_load(m: Mission, setup, eq, steq):
         p_start = (lead.centre_enu_m[0] + lead.radius_m * math.cos(theta0),
                    lead.centre_enu_m[1] + lead.radius_m * math.sin(theta0), cmd.altitude_m)
         return StraightCableTow(steq, heading, cmd.centre_enu_m, cmd.direction, ground=m.ground,
-                                node_rate_hz=m.node_rate_hz, towpoint_enu_m=p_start), None
+                                node_rate_hz=m.node_record_rate_hz, towpoint_enu_m=p_start), None
     kick_time = None
     if m.kick_m:
         kick_time = m.kick_time_s if m.kick_time_s is not None else min(2.0 * 2.0 * math.pi / cmd.omega_rad_s,
@@ -312,7 +357,7 @@ def _tow_load(m: Mission, setup, eq, steq):
     wind = {} if setup.wind_enu_m_s is None else {"wind_enu_m_s": setup.wind_enu_m_s,
                                                    "wind_shear_exponent": setup.wind_shear_exponent,
                                                    "wind_ref_altitude_m": setup.wind_ref_altitude_m}
-    return CableTow(eq, cmd.centre_enu_m, cmd.direction, ground=m.ground, node_rate_hz=m.node_rate_hz,
+    return CableTow(eq, cmd.centre_enu_m, cmd.direction, ground=m.ground, node_rate_hz=m.node_record_rate_hz,
                     kick_time_s=kick_time, kick_m=m.kick_m, **wind), kick_time
 
 
@@ -366,7 +411,7 @@ def _station_keeping_plan(m: Mission, ac, cable, drogue, orb, eq, tp_offset, set
     orb["altitude_m"] = cmd.altitude_m
     load = PeriodicCableTow(comp.state, cmd.centre_enu_m, cmd.direction, wind_enu_m_s=setup.wind_enu_m_s,
                             wind_shear_exponent=setup.wind_shear_exponent, wind_ref_altitude_m=setup.wind_ref_altitude_m,
-                            ground=m.ground, node_rate_hz=m.node_rate_hz)
+                            ground=m.ground, node_rate_hz=m.node_record_rate_hz)
     gps = DrogueGPS(m.drogue_gps_rate_hz, m.drogue_gps_noise_m, m.drogue_gps_delay_s, m.drogue_gps_seed)
     keeper = StationKeeper(cmd, lambda: load.drogue_enu_m, target, comp.path.period_s, gain=m.keeper_gain, gps=gps)
     return orb, cable, drogue, eq, None, setup, load, comp, keeper
@@ -406,10 +451,12 @@ def _fly(m: Mission, setup, load, progress, schedule=None):
     return _attach_nodes(rec, load, m.cable), live
 
 
-def _window_start(m: Mission, rec, setup) -> float:
+def _window_start(m: Mission, rec, setup, kick_time_s=None, eq=None) -> float:
     """Start of the averaging window: after two orbits (at most half the run), the second half in
-    wind (the start is the calm state), the roll-in and descent after a straight start."""
-    from .steady import last_whole_orbits
+    wind (the start is the calm state), the roll-in and descent after a straight start; after a
+    kick, once ``KICK_SETTLE_TIME_CONSTANTS`` time constants of the least-damped mode of the
+    start state have passed, when at least two whole orbits remain after that."""
+    from .steady import KICK_SETTLE_TIME_CONSTANTS, last_whole_orbits
 
     omega, duration = setup.orbit.omega_rad_s, m.duration_s
     t_from = min(2.0 * 2.0 * math.pi / omega, 0.5 * duration)
@@ -417,6 +464,13 @@ def _window_start(m: Mission, rec, setup) -> float:
         t_from = 0.5 * duration
     if m.start == "straight":
         t_from = max(setup.transition_after_s + 0.5 * (duration - setup.transition_after_s), duration - 600.0)
+    if m.kick_m and kick_time_s is not None and eq is not None and not m.windy:
+        from ..stability import stability_of
+
+        tau = -1.0 / (stability_of(eq, n_modes=1).modes[0].eigenvalue_nd.real * eq.omega_rad_s)
+        t_settled = kick_time_s + KICK_SETTLE_TIME_CONSTANTS * tau
+        if float(rec.t_s[-1]) - t_settled >= 2.0 * 2.0 * math.pi / omega:
+            t_from = max(t_from, t_settled)
     return last_whole_orbits(rec.t_s, omega, t_from)
 
 
@@ -451,7 +505,7 @@ def fly_mission(mission: Mission, *, progress=None, log=None) -> MissionResult:
     """
     from ..records import write_records
     from .cosim import steady_values
-    from .steady import calm_predictions, orbit_rows, steady_table, straight_start_summary, wind_summary
+    from .steady import calm_predictions, orbit_rows, settling, steady_table, straight_start_summary, wind_summary
 
     m = mission
     ac = m.aircraft_spec
@@ -464,7 +518,7 @@ def fly_mission(mission: Mission, *, progress=None, log=None) -> MissionResult:
     wall = time.perf_counter() - t0
     out_dir = m.output_dir
     out_dir.mkdir(parents=True, exist_ok=True)
-    t_from = _window_start(m, rec, setup)
+    t_from = _window_start(m, rec, setup, getattr(load, "kicked_at_s", None), eq)
     if comp is not None:
         st = comp.state
         rec.meta["station_keeping"] = {"target_enu_m": [float(v) for v in comp.target_enu_m], "window_from_s": t_from,
@@ -507,6 +561,8 @@ def fly_mission(mission: Mission, *, progress=None, log=None) -> MissionResult:
         eqk = res.equilibrium if not m.windy else solve_equilibrium(
             cable, drogue, res.drogue["towpoint_orbit_radius_m"], sv["omega_rad_s"], eq.drogue_altitude_m)
         res.kick = compare_kick(rec, load, eqk, m.kick_m)
+    res.settling = settling(rec, t_from, cmd.omega_rad_s, (cmd if keeper is None else keeper.cmd).centre_enu_m,
+                            m.cable, start=res.start, kick=res.kick)
     if live is not None:
         streamed = live.close()
         res.records = write_records(replace(m.records, mavlink=None), rec)

@@ -125,8 +125,22 @@ def cable_start(ac: AircraftSpec, cable: CableSpec, drogue: DrogueSpec, radius_m
         eq = solve_equilibrium(cable, drogue, r_tp, omega_rad_s, z_drogue_m)
         if altitude_m is not None:
             eq = solve_equilibrium(cable, drogue, r_tp, omega_rad_s,
-                                   z_drogue_m + (altitude_m + off[2]) - eq.towpoint_altitude_m)
+                                   _drogue_altitude_for(altitude_m, float(off[2]), eq, z_drogue_m))
     return eq, off
+
+
+def _drogue_altitude_for(altitude_m: float, towpoint_dz_m: float, eq, z_drogue_m: float) -> float:
+    """The drogue altitude that puts the CG at ``altitude_m`` (tow point ``towpoint_dz_m`` above
+    it; the cable's drop taken from ``eq``); refused naming ``--altitude`` when the drogue would
+    leave its altitude range [-500, 20000] m."""
+    drop = eq.towpoint_altitude_m - z_drogue_m - towpoint_dz_m
+    zd = altitude_m - drop
+    if not -500.0 <= zd <= 20000.0:
+        raise ValueError(
+            f"altitude = {altitude_m:.6g} m is out of range for this cable: the drogue hangs {drop:.0f} m below the aircraft "
+            f"on this orbit, so it would be at {zd:.0f} m, outside [-500, 20000] m; fly between {max(drop - 500, 200):.0f} "
+            f"and {drop + 20000:.0f} m (or change --length)")
+    return zd
 
 
 def compensated_orbit(ac: AircraftSpec, cable: CableSpec, drogue: DrogueSpec, cmd, eq, tp_offset, setup,

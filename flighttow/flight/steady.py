@@ -266,3 +266,92 @@ def station_rows(wind: dict, drogue: dict, predicted: dict) -> dict:
     """{row: {flown, predicted}} of the flown periodic state against the periodic solution."""
     src = {"wind": wind, "drogue": drogue}
     return {row: {"flown": src[s][kf], "predicted": predicted[kp]} for row, s, kf, kp in STATION_ROWS}
+
+
+SETTLE_TOLERANCES = {
+    # quantity: (relative, absolute floor); about a third of the acceptance tolerances the
+    # table is read against (radius 1 %, altitude 5 m, tension 3 %, drogue radius 10 %)
+    "orbit_radius_m": (0.003, 0.0),
+    "altitude_m": (0.0, 1.5),
+    "airspeed_m_s": (0.003, 0.0),
+    "tow_tension_n": (0.01, 0.0),
+    "drogue_radius_m": (0.03, 0.3),
+    "drogue_altitude_m": (0.0, 1.5),
+}
+"""How much an orbit mean may change from the window's first whole orbit to its last before
+the window is called unsettled: (fraction of the mean, absolute floor in the quantity's unit)."""
+
+
+def _orbit_series(rec, centre_enu_m, with_cable: bool) -> dict:
+    """The per-sample series whose orbit means the settling check compares."""
+    c = np.asarray(centre_enu_m, dtype=float)
+    p = rec.pos_enu_m
+    out = {"orbit_radius_m": np.hypot(p[:, 0] - c[0], p[:, 1] - c[1]), "altitude_m": p[:, 2],
+           "airspeed_m_s": rec.airspeed_m_s}
+    if with_cable:
+        d = rec.drogue_enu_m
+        out["tow_tension_n"] = np.linalg.norm(rec.tow_force_enu_n, axis=1)
+        out["drogue_radius_m"] = np.hypot(d[:, 0] - c[0], d[:, 1] - c[1])
+        out["drogue_altitude_m"] = d[:, 2]
+    return out
+
+
+def settling(rec, t_from_s: float, omega_rad_s: float, centre_enu_m, with_cable: bool, start: dict | None = None,
+             kick: dict | None = None) -> dict:
+    """Whether the averaging window has settled, and how long a run would need if not.
+
+    Compares each quantity's mean over the window's first whole orbit with its last
+    (``SETTLE_TOLERANCES``); fewer than two whole orbits cannot show it. A straight start has
+    settled when its tension and drogue settling times (``straight_start_summary``) lie before
+    the window; a kick's fit needs at least ``KICK_FIT_TIME_CONSTANTS`` time constants of the
+    least-damped mode after its skipped first quarter. ``suggested_duration_s``: a run that
+    would settle by these measures (twice the run when nothing better is known).
+    """
+    period = 2.0 * math.pi / omega_rad_s
+    t_end = float(rec.t_s[-1])
+    k = int(round((t_end - t_from_s) / period))
+    reasons, changes, need = [], {}, []
+    if k < 2:
+        reasons.append(f"the window holds {k} whole orbit{'s' if k != 1 else ''} (at least 2 are needed to see a trend)")
+        need.append(t_from_s + 3.0 * period)
+    else:
+        first = (rec.t_s >= t_from_s) & (rec.t_s < t_from_s + period)
+        last = rec.t_s >= t_end - period
+        for q, x in _orbit_series(rec, centre_enu_m, with_cable).items():
+            a, b = float(np.mean(x[first])), float(np.mean(x[last]))
+            rel, floor = SETTLE_TOLERANCES[q]
+            changes[q] = b - a
+            if abs(b - a) > max(rel * abs(b), floor):
+                reasons.append(f"{q} moved by {b - a:+.4g} from the window's first orbit to its last")
+        if reasons:
+            need.append(2.0 * t_end)
+    if start is not None:
+        for key in ("tension_settled_s", "drogue_settled_s"):
+            if key in start and (start[key] is None or start[key] > t_from_s):
+                when = "never" if start[key] is None else f"only from {start[key]:.0f} s"
+                reasons.append(f"{key[:-10]} settled {when}, the window starts at {t_from_s:.0f} s")
+                need.append(max(2.0 * t_end, 1200.0) if start[key] is None else start[key] + max(600.0, 4.0 * period))
+    if kick is not None:
+        tau = kick["time_constant_s"]
+        covered = kick["fit_window_s"][1] - kick["fit_window_s"][0]
+        if covered < KICK_FIT_TIME_CONSTANTS * tau:
+            reasons.append(f"the kick's fit covers {covered:.0f} s, {covered / tau:.1f} time constants of the least-damped "
+                           f"mode ({tau:.0f} s; at least {KICK_FIT_TIME_CONSTANTS:g} are needed)")
+            need.append(kick["time_s"] + KICK_FIT_TIME_CONSTANTS * tau / 0.75)
+        if t_from_s < kick["time_s"] + KICK_SETTLE_TIME_CONSTANTS * tau - 1e-6:
+            # the window holds the kick's response: it starts after the response has gone once
+            # two whole orbits fit after that (flight.mission._window_start)
+            reasons.append(f"the window starts at {t_from_s:.0f} s, within {KICK_SETTLE_TIME_CONSTANTS:g} time constants "
+                           "of the kick: its means hold the kick's response")
+            need.append(kick["time_s"] + KICK_SETTLE_TIME_CONSTANTS * tau + 3.0 * period)
+    return {"settled": not reasons, "orbits_in_window": k, "changes": changes, "reasons": reasons,
+            "suggested_duration_s": float(math.ceil(max(need) / 10.0) * 10.0) if need else None}
+
+
+KICK_FIT_TIME_CONSTANTS = 10.0
+"""Least span of the kick's fit, in time constants of the least-damped mode (the light aircraft's 20 m kick
+fitted over 6.5 of them, a 600 s run, missed the decay rate by +15.9 %; over 10, 900 s, by -5.3 %)."""
+
+KICK_SETTLE_TIME_CONSTANTS = 5.0
+"""A kick's response is taken as gone after this many time constants (e^-5: 0.7 % left); the
+flight's averaging window starts then when two whole orbits remain (``mission._window_start``)."""

@@ -29,17 +29,17 @@ def add_record_options(parser, *, tlog: bool = True, mavlink: bool = True):
     g = parser.add_argument_group("records")
     g.add_argument("--rrd", metavar="FILE", default=None, help="write a rerun recording (open with: rerun FILE)")
     g.add_argument("--cable-rate", type=float, default=5.0, metavar="HZ",
-                   help="cable shapes per second in the rerun recording (scalars: every sample)")
+                   help="cable shapes per second in the rerun recording, (0, 1000] Hz (scalars: every sample); simulate records the cable's nodes at the larger of this and --node-rate when --rrd is given")
     if tlog or mavlink:
         g.add_argument("--telemetry-rate", type=float, default=10.0, metavar="HZ",
-                       help="MAVLink position/attitude message rate (HEARTBEAT, SYS_STATUS: 1 Hz)")
+                       help="MAVLink position/attitude message rate, (0, 1000] Hz (HEARTBEAT, SYS_STATUS: 1 Hz)")
     if tlog:
         g.add_argument("--tlog", metavar="FILE", default=None, help="write MAVLink telemetry as a .tlog")
     if mavlink:
         g.add_argument("--mavlink", metavar="URL", default=None,
                        help="stream MAVLink telemetry to a pymavlink URL, e.g. udpout:127.0.0.1:14550")
         g.add_argument("--pace", type=float, default=1.0, metavar="F",
-                       help="--mavlink speed: 1 real time, 2 twice as fast, 0 as fast as possible")
+                       help="--mavlink speed, [0, 1000]: 1 real time, 2 twice as fast, 0 as fast as possible")
     return g
 
 
@@ -55,8 +55,25 @@ def check_record_options(args) -> None:
     if hasattr(args, "telemetry_rate"):
         _check_rate("telemetry-rate", args.telemetry_rate)
     pace = getattr(args, "pace", 1.0)
-    if pace is None or not math.isfinite(pace) or pace < 0:
-        raise ValueError(f"pace = {pace!r} is out of range: valid range is [0, inf) (0: as fast as possible)")
+    if pace is None or not math.isfinite(pace) or pace < 0 or pace > 1000:
+        raise ValueError(f"pace = {pace!r} is out of range: valid range is [0, 1000] (0: as fast as possible)")
+    url = getattr(args, "mavlink", None)
+    if url:
+        check_mavlink_url(url)
+
+
+MAVLINK_KINDS = ("udpout", "udpin", "udp", "udpbcast", "tcp", "tcpin")
+
+
+def check_mavlink_url(url: str) -> None:
+    """Refuse a ``--mavlink`` URL that is not KIND:HOST:PORT with a known kind and a port in 1..65535."""
+    parts = str(url).split(":")
+    ok = len(parts) == 3 and parts[0] in MAVLINK_KINDS and parts[1] != "" and parts[2].isdigit()
+    if not ok:
+        raise ValueError(f"mavlink = {url!r} is not KIND:HOST:PORT with KIND one of {', '.join(MAVLINK_KINDS)} "
+                         "(e.g. udpout:127.0.0.1:14550)")
+    if not 1 <= int(parts[2]) <= 65535:
+        raise ValueError(f"mavlink = {url!r}: port {parts[2]} is out of range: valid range is [1, 65535]")
 
 
 @dataclass(frozen=True)

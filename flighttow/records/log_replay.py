@@ -17,12 +17,29 @@ Tests: tests/test_replay.py (the ArduPilot log, damaged logs, starts), tests/tes
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 
-from ..specs import CableSpec, DrogueSpec, check_range
+from ..outputs import check_outputs
+from ..specs import CableSpec, DrogueSpec, check_drogue_for_time_domain, check_range
+
+MAX_LOG_BYTES = 2 << 30
+"""Largest tlog replayed, bytes (2 GiB: about 100 h of a 10-message-per-second log)."""
+
+
+def check_log_file(path) -> None:
+    """Refuse (ValueError naming LOG) a log that is missing, not a regular file or too large."""
+    import os
+
+    if not os.path.exists(path):
+        raise ValueError(f"LOG = '{path}' does not exist")
+    if not os.path.isfile(path):
+        raise ValueError(f"LOG = '{path}' is not a regular file (a tlog is read whole: pipes and devices are refused)")
+    size = os.path.getsize(path)
+    if size > MAX_LOG_BYTES:
+        raise ValueError(f"LOG = '{path}' is {size / 2**30:.1f} GiB: at most {MAX_LOG_BYTES / 2**30:g} GiB is replayed "
+                         "(cut it first, e.g. with mavlogdump.py --condition)")
 
 START_MODES = ("auto", "hanging", "equilibrium")
 
@@ -60,12 +77,24 @@ class LogReplay:
     cable_rate_hz: float = 5.0
 
     def __post_init__(self):
-        object.__setattr__(self, "step_s", check_range("step", self.step_s, 0, 1.0, lo_open=True, unit="s"))
+        object.__setattr__(self, "step_s", check_range("step", self.step_s, 1e-3, 1.0, unit="s"))
         object.__setattr__(self, "smoothing_m", check_range("smooth", self.smoothing_m, 0, 100, unit="m"))
-        object.__setattr__(self, "cable_rate_hz", check_range("cable-rate", self.cable_rate_hz, 0, 1000, unit="Hz"))
-        check_range("pace", self.pace, 0, None, unit="x real time")
+        object.__setattr__(self, "cable_rate_hz", check_range("cable-rate", self.cable_rate_hz, 0, 1000, lo_open=True, unit="Hz"))
+        check_range("pace", self.pace, 0, 1000, unit="x real time")
+        for name, v in (("from", self.t_from_s), ("to", self.t_to_s)):
+            if v is not None:
+                check_range(name, v, 0, 1e7, unit="s")
+        if self.lever_arm_b_m is not None:
+            if len(self.lever_arm_b_m) != 3:
+                raise ValueError(f"lever-arm = {self.lever_arm_b_m!r} needs three numbers X Y Z, m")
+            object.__setattr__(self, "lever_arm_b_m", tuple(check_range("lever-arm", v, -100.0, 100.0, unit="m")
+                                                            for v in self.lever_arm_b_m))
         if self.start not in START_MODES:
             raise ValueError(f"start = {self.start!r} is unknown: choose one of {', '.join(START_MODES)}")
+        if self.drogue is not None and not self.view_only:
+            check_drogue_for_time_domain(self.drogue.mass_kg, self.drogue.cda_m2)
+        check_log_file(self.log)
+        check_outputs({"--record": self.record, "--rrd": self.rrd, "--tlog": self.tlog}, inputs={"LOG": self.log})
 
 
 @dataclass
@@ -100,8 +129,10 @@ def _track_summary(r: LogReplay, geo, sel, local, lever, segments) -> dict:
         "retime_rms_s": geo.stats.get("retime_rms_s", 0.0),
         "max_gap_s": geo.stats.get("max_gap_s", float(np.max(np.diff(geo.t_s)))),
         "warnings": list(geo.warnings),
-        "drogue_radius_m": math.nan,
-        "max_tension_n": math.nan,
+        # no cable flown yet (stays so with --view-only): null, and the reason beside it
+        "drogue_radius_m": None,
+        "max_tension_n": None,
+        "null_values": {"drogue_radius_m": "no cable replayed (--view-only)", "max_tension_n": "no cable replayed (--view-only)"},
     }
     logged = {}
     for name, (tc, vc) in geo.cable.items():
@@ -169,6 +200,7 @@ def replay_log(r: LogReplay, *, progress=None, warn=None) -> LogReplayResult:
         drogue = DrogueSpec() if r.drogue is None else r.drogue
         result = replay_cable(local, cable, drogue, step_s=r.step_s, start=r.start, node_rate_hz=max(r.cable_rate_hz, 1.0),
                               smoothing_m=r.smoothing_m, drogue_altitude_m=None, progress=progress)
+        out.pop("null_values")
         out.update(result.summary())
         out.update(result.info)
     records, record = {}, None
