@@ -96,7 +96,12 @@ def table_in_wind(res: dict) -> str:
 def run(args) -> dict:
     """Validate the options and run ``optimize_orbit`` (or, with ``--wind-speed``, the design in wind)."""
     from ..design import optimize_orbit
+    from ..specs import check_int, check_wind
 
+    # every option is checked, also those only the design in wind uses
+    check_wind(args.wind_speed, args.wind_from_deg, args.wind_shear_exponent, args.wind_ref_altitude)
+    check_int("design-masses", args.design_masses, 4, 1000)
+    check_int("max-evaluations", args.max_evaluations, 1, 100000)
     if args.wind_speed is not None:
         return run_in_wind(args)
 
