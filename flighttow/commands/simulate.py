@@ -226,6 +226,10 @@ def table(res: dict) -> str:
     lines.append(f"  largest deviations: radius {d['radius_min_m']:.2f}..{d['radius_max_m']:.2f} m, "
                  f"altitude {d['altitude_max_m']:.2f} m, airspeed {d['airspeed_max_m_s']:.3f} m/s")
     lines.append(f"  written: {res['files']['record']} and {len(res['files']['plots'])} plots")
+    for kind, info in res.get("records", {}).items():
+        where = info.get("path") or info.get("url")
+        if where:
+            lines.append(f"  {kind}: {where}")
     return "\n".join(lines)
 
 
