@@ -269,6 +269,10 @@ def residual_of(model: CableModel, pos: np.ndarray, towpoint: np.ndarray, omega_
     return float(np.max(np.linalg.norm(acc, axis=1)) / scale)
 
 
+ISA_TOP_M = 32000.0
+"""Top of the ISA model (flighttow.atmosphere): no equilibrium is reported with its tow point above."""
+
+
 def solve_equilibrium(
     cable: CableSpec,
     drogue: DrogueSpec,
@@ -330,6 +334,12 @@ def solve_equilibrium(
     tvec = tvec @ rot.T
     tow = pos[-1].copy()
     tow[1] = 0.0  # exactly on the x axis (round-off of the rotation)
+    if tow[2] > ISA_TOP_M:
+        # the cable's length and load, not an altitude the user gave, put the tow point there
+        raise ValueError(
+            f"length = {cable.length_m:g} m: with the drogue ({drogue.mass_kg:g} kg) at {zd:g} m this cable puts the tow "
+            f"point at {tow[2]:.0f} m on this orbit, above the ISA's {ISA_TOP_M:.0f} m; shorten --length or raise "
+            "--drogue-altitude")
     nodes = pos[:-1]
     res = residual_of(model, nodes, tow, w)
     return CableEquilibrium(

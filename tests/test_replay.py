@@ -149,7 +149,7 @@ def test_window_and_view_only(tmp_path, capsys):
     rrd = tmp_path / "view.rrd"
     out = run_json(capsys, shared_log(), "--from", "105", "--to", "124", "--view-only", "--rrd", rrd)
     assert 105.0 <= out["from_s"] < 106.0 and 123.0 < out["to_s"] <= 124.0
-    assert out["orbiting"] and np.isnan(out["max_tension_n"])
+    assert out["orbiting"] and out["max_tension_n"] is None and "view-only" in out["null_values"]["max_tension_n"]
     verify(rrd)
     ents = rerun_log.read_rrd_entities(rrd)
     assert "/world/aircraft" in ents and "/world/cable" not in ents and "/map/track" in ents

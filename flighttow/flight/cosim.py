@@ -422,7 +422,7 @@ def steady_values(record: FlightRecord, t_from_s: float | None = None) -> dict:
         t_from_s = 2.0 * 2.0 * math.pi / c["omega_rad_s"]
     sel = record.t_s >= t_from_s
     if not np.any(sel):
-        raise ValueError(f"t_from = {t_from_s!r} s is out of range: valid range is [0, {record.t_s[-1]:g}] s")
+        raise ValueError(f"t_from = {float(t_from_s)!r} s is out of range: valid range is [0, {record.t_s[-1]:g}] s")
     p = record.pos_enu_m[sel]
     v = record.vel_enu_m_s[sel]
     r = np.hypot(p[:, 0] - c["centre_enu_m"][0], p[:, 1] - c["centre_enu_m"][1])

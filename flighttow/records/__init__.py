@@ -19,6 +19,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from ..specs import shown
+
 
 def add_record_options(parser, *, tlog: bool = True, mavlink: bool = True):
     """Add the record options to a sub-command parser (an argument group "records").
@@ -45,7 +47,7 @@ def add_record_options(parser, *, tlog: bool = True, mavlink: bool = True):
 
 def _check_rate(name, v):
     if v is None or not math.isfinite(v) or v <= 0 or v > 1000:
-        raise ValueError(f"{name} = {v!r} Hz is out of range: valid range is (0, 1000] Hz")
+        raise ValueError(f"{name} = {shown(v)} Hz is out of range: valid range is (0, 1000] Hz")
     return float(v)
 
 
@@ -56,7 +58,7 @@ def check_record_options(args) -> None:
         _check_rate("telemetry-rate", args.telemetry_rate)
     pace = getattr(args, "pace", 1.0)
     if pace is None or not math.isfinite(pace) or pace < 0 or pace > 1000:
-        raise ValueError(f"pace = {pace!r} is out of range: valid range is [0, 1000] (0: as fast as possible)")
+        raise ValueError(f"pace = {shown(pace)} is out of range: valid range is [0, 1000] (0: as fast as possible)")
     url = getattr(args, "mavlink", None)
     if url:
         check_mavlink_url(url)
