@@ -66,10 +66,13 @@ def drogue_altitude_from_args(args) -> float:
 
 
 def format_table(rows, title: str = "") -> str:
-    """Two-column table of (label, value) rows; floats get 6 significant digits."""
+    """Two-column table of (label, value) rows; floats get 6 significant digits, a value that was
+    not computed (None, NaN) or is not finite reads "n/a"."""
     def fmt(v):
+        if v is None:
+            return "n/a"
         if isinstance(v, float):
-            return "nan" if math.isnan(v) else f"{v:.6g}"
+            return f"{v:.6g}" if math.isfinite(v) else "n/a"
         return str(v)
 
     rows = [(str(k), fmt(v)) for k, v in rows]
