@@ -90,6 +90,9 @@ def table(out: dict) -> str:
         ("max tension [N]", out["max_tension_n"]),
         ("residual (relative)", f"{out['residual']:.2e}"),
     ]
+    rows += [("wrote", f) for f in out.get("plot", [])]
+    if out.get("rrd"):
+        rows.append(("wrote", out["rrd"]))
     text = format_table(rows, "Cable equilibrium (rotating frame)")
     for w in out.get("warnings", []):
         text += f"\n  WARNING: {w}"

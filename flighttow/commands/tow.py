@@ -86,4 +86,6 @@ def table(out: dict) -> str:
             ("equilibrium drogue radius [m]", out["equilibrium_drogue_radius_m"]),
             ("equilibrium top tension [N]", out["equilibrium_top_tension_n"]),
         ]
+    if out.get("rrd"):
+        rows.append(("wrote", out["rrd"]))
     return format_table(rows, "Prescribed circular tow (inertial frame)")
