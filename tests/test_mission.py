@@ -37,8 +37,10 @@ def _new_rows(lines: list[str], ref_lines: list[str]) -> list[str]:
 
 def _close(a, b, path="") -> list[str]:
     """Differences between a new JSON value ``a`` and its reference ``b`` (numbers to REL relative;
-    keys added since the reference are allowed: the contract is "add freely"; so are the warnings
-    issue 11 added)."""
+    keys added since the reference are allowed: the contract is "add freely"; a reference NaN
+    may be null now: the JSON became strict; so are the warnings issue 11 added)."""
+    if a is None and isinstance(b, float) and math.isnan(b):
+        return []
     if path == ".records.tlog.records":
         return []  # issue 11: the replay's tlog holds the window's records, no longer the whole log's
     if path.endswith(".warnings") and isinstance(a, list):
@@ -77,8 +79,11 @@ def test_simulate_output_unchanged(name, tmp_path):
     ref_text = (DATA / f"{name}.txt").read_text().rstrip("\n")
     bad = _close(js, ref_js)
     assert not bad, "\n".join(sorted(bad)[:20])
+    # lines added since the references were made: the unsettled-window warning, the ground
+    # warnings and the cable flown (issue 11)
+    added = ("  NOT SETTLED:", "  run at least --duration")
     ref_lines = ref_text.splitlines()
-    lines = _new_rows(text.splitlines(), ref_lines)
+    lines = _new_rows([ln for ln in text.splitlines() if not ln.startswith(added)], ref_lines)
     assert len(lines) == len(ref_lines)
     for a, b in zip(lines, ref_lines):
         assert a == b or (name == "light_kick" and _numbers_close(a, b)), f"\n{a}\n{b}"

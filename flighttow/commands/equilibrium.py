@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from ..specs import check_range
+from ..outputs import check_outputs, figure_path
+from ..specs import check_orbit, check_range
 from .common import (
     add_cable_options,
     add_command,
@@ -25,13 +26,13 @@ def register(sub):
         run,
         table,
     )
-    p.add_argument("--radius", type=float, required=True, metavar="M", help="towpoint (aircraft) orbit radius r, m")
-    p.add_argument("--omega", type=float, required=True, metavar="RAD_S", help="orbit angular rate omega, rad/s")
+    p.add_argument("--radius", type=float, required=True, metavar="M", help="towpoint (aircraft) orbit radius r, m, in [1, 100000]")
+    p.add_argument("--omega", type=float, required=True, metavar="RAD_S", help="orbit angular rate omega, rad/s, in [0.001, 10] (towpoint speed r omega at most 700 m/s)")
     add_cable_options(p)
     p.add_argument("--stability", action="store_true", help="linearise and report eigenvalues (nondimensional time omega t)")
     p.add_argument("--full-spectrum", action="store_true", help="with --stability: dense eigen-solver over all 6n eigenvalues")
     p.add_argument("--modes", type=int, default=10, metavar="K", help="with --stability: number of least-damped modes reported")
-    p.add_argument("--plot", metavar="FILE.png", help="write the cable shape (3-D and projections; with --stability the first six modes)")
+    p.add_argument("--plot", metavar="FILE.png", help="write the cable shape (3-D and projections; with --stability the first six modes); .png is added when FILE has no figure suffix (.png, .pdf, .svg, .jpg)")
     p.add_argument("--rrd", metavar="FILE.rrd", help="write the cable shape to a rerun recording")
 
 
@@ -39,11 +40,12 @@ def run(args) -> dict:
     """Solve, optionally analyse stability, write the optional files; return the JSON dict."""
     from ..equilibrium import solve_equilibrium
 
-    radius = check_range("radius", args.radius, 0, 1e5, lo_open=True, unit="m")
-    omega = check_range("omega", args.omega, 0, 10, lo_open=True, unit="rad/s")
+    radius, omega = check_orbit(args.radius, args.omega)
     check_range("modes", args.modes, 1, 1000)
     cable = cable_from_args(args)
     drogue = drogue_from_args(args)
+    plot = None if args.plot is None else figure_path("--plot", args.plot)
+    check_outputs({"--plot": plot, "--rrd": args.rrd})
     eq = solve_equilibrium(cable, drogue, radius, omega, drogue_altitude_from_args(args))
     out = eq.as_dict()
     out.update(
@@ -63,7 +65,7 @@ def run(args) -> dict:
     if args.plot:
         from ..plots import plot_equilibrium
 
-        out["plot"] = plot_equilibrium(eq, args.plot, stability=st)
+        out["plot"] = plot_equilibrium(eq, plot, stability=st)
     if args.rrd:
         from ..records.rerun_log import write_cable_rrd
 
@@ -88,6 +90,9 @@ def table(out: dict) -> str:
         ("max tension [N]", out["max_tension_n"]),
         ("residual (relative)", f"{out['residual']:.2e}"),
     ]
+    rows += [("wrote", f) for f in out.get("plot", [])]
+    if out.get("rrd"):
+        rows.append(("wrote", out["rrd"]))
     text = format_table(rows, "Cable equilibrium (rotating frame)")
     for w in out.get("warnings", []):
         text += f"\n  WARNING: {w}"
@@ -95,10 +100,16 @@ def table(out: dict) -> str:
         lines = [
             "",
             f"Stability: {out['classification']}, max real eigenvalue {out['max_real_eigenvalue_nd']:.5f} (nondimensional, omega t)",
-            "  mode  eigenvalue (re, im)        damping  frequency",
+            "  least damped first; eigenvalue and frequency nondimensional (time omega t), then in rad/s and as a period",
+            "  mode  eigenvalue (re, im)        damping  frequency  freq, rad/s   period, s  kind",
         ]
-        for k, m in enumerate(out["modes"], 1):
+        for m in out["modes"]:
             re, im = m["eigenvalue_nd"]
-            lines.append(f"  {k:4d}  {re:+.5f} {im:+12.5f}i  {m['damping_ratio']:7.4f}  {m['frequency_nd']:9.4f}")
+            period = "-" if m["period_s"] is None else f"{m['period_s']:.4g}"
+            lines.append(f"  {m['mode']:4d}  {re:+.5f} {im:+12.5f}i  {m['damping_ratio']:7.4f}  {m['frequency_nd']:9.4f}"
+                         f"  {m['frequency_rad_s']:11.5g}  {period:>10}  {m['kind']}")
+        if any(m["kind"] != "cable" for m in out["modes"]):
+            lines.append(f"  axial zig-zag: modes near the lumped cable's axial limit 2 c / L_s = {out['axial_frequency_rad_s']:.5g} "
+                         "rad/s, an artefact of the discretisation (nearly undamped, so high in this list)")
         text += "\n".join(lines)
     return text
