@@ -110,12 +110,12 @@ def cable_option_values(args, settings: dict) -> tuple[dict, list[str]]:
 
 
 def specs_from_values(values: dict):
-    """(CableSpec, DrogueSpec) of option values (``cable_option_values``), range-checked by option name."""
-    from ..specs import CableSpec, DrogueSpec, check_range, material
+    """(CableSpec, DrogueSpec) of option values (``cable_option_values``), range-checked by option
+    name with the commands' own checks (``specs.check_cable_options``)."""
+    from ..specs import CableSpec, DrogueSpec, check_cable_options, check_range, material
 
-    d_mm = check_range("diameter-mm", values["diameter_mm"], 0, 100, lo_open=True, unit="mm")
-    cable = CableSpec(length_m=check_range("length", values["length"], 0, 1e6, lo_open=True, unit="m"),
-                      diameter_m=d_mm * 1e-3, n_masses=values["masses"], material=material(values["material"]))
+    length, d_mm, n = check_cable_options(values["length"], values["diameter_mm"], values["masses"])
+    cable = CableSpec(length_m=length, diameter_m=d_mm * 1e-3, n_masses=n, material=material(values["material"]))
     drogue = DrogueSpec(mass_kg=check_range("drogue-mass", values["drogue_mass"], 0, 1e5, unit="kg"),
                         cda_m2=check_range("drogue-cda", values["drogue_cda"], 0, 1e3, unit="m^2"))
     return cable, drogue
