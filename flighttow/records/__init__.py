@@ -137,6 +137,8 @@ class FlightTelemetry:
         """Encode the state and write/send it when the next telemetry sample is due."""
         import numpy as np
 
+        if st.t_s + 1e-9 < self.stream.next_t_s:  # not due: nothing to encode (most control steps)
+            return
         if self.stream.lever_arm_b_m is None:
             self.stream.lever_arm_b_m = [float(v) for v in fdm.towpoint_b_m]
         drogue = getattr(self.load, "drogue_enu_m", None)
