@@ -18,6 +18,9 @@ modules plots. Uses the non-interactive Agg backend.
   solution (``station_keeping_figure``, also side by side for several records, e.g. compensated
   beside uncompensated: ``plot_station_keeping``)
   (``flight_plot_data`` prepares the arrays).
+* ``plot_campaign_envelope`` — a campaign's metrics (drogue offset and excursion, peak tension
+  over the breaking load, altitude and airspeed deviations) against each varied option, one
+  point per ok run, the failed and refused runs marked by reason.
 """
 
 from __future__ import annotations
@@ -488,3 +491,59 @@ def plot_flight(record, out_dir, *, prefix: str = "") -> list:
     if (record.meta or {}).get("station_keeping"):
         save(station_keeping_figure({"station keeping": record}), "station_keeping")
     return [str(x) for x in paths]
+
+
+def _campaign_x(rows, key):
+    """x positions of ``rows`` for option ``key`` and the tick labels of a categorical option."""
+    vals = [r["params"].get(key) for r in rows]
+    if all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in vals):
+        return np.array(vals, dtype=float), None
+    cats = sorted({str(v) for v in vals})
+    return np.array([cats.index(str(v)) for v in vals], dtype=float), cats
+
+
+def _reason(msg) -> str:
+    """A short legend label for a failure message."""
+    text = str(msg or "no message").split(":")[0 if not str(msg).startswith("simulation stopped") else 1].strip()
+    return text[:40]
+
+
+def plot_campaign_envelope(rows, varied, metrics, path) -> str:
+    """Campaign metrics (rows) against each varied option (columns); failures marked by reason; returns path.
+
+    ``rows``: the results' rows (``params``, ``status``, ``message`` and the metric keys);
+    ``metrics``: ``[(key, label)]``; a ``tension_peak_ratio`` panel draws the breaking load at 1.
+    """
+    cols = list(varied)[:6]
+    fig, axes = plt.subplots(len(metrics), len(cols), figsize=(3.2 * len(cols) + 1, 2.2 * len(metrics)),
+                             squeeze=False, sharex="col")
+    bad = [r for r in rows if r["status"] != "ok"]
+    reasons = sorted({(r["status"], _reason(r["message"])) for r in bad})
+    markers = "xv^s<>pD"
+    for j, key in enumerate(cols):
+        x, cats = _campaign_x(rows, key)
+        ok = np.array([r["status"] == "ok" for r in rows])
+        for i, (mkey, label) in enumerate(metrics):
+            ax = axes[i, j]
+            y = np.array([np.nan if r.get(mkey) is None else r[mkey] for r in rows], dtype=float)
+            ax.plot(x[ok], y[ok], "o", ms=3, color="tab:blue")
+            base = np.nanmin(y[ok]) if np.any(np.isfinite(y[ok])) else 0.0
+            for k, (status, why) in enumerate(reasons):
+                sel = np.array([r["status"] == status and _reason(r["message"]) == why for r in rows])
+                ax.plot(x[sel], np.full(sel.sum(), base), markers[k % len(markers)], ms=6,
+                        color="tab:red" if status == "failed" else "tab:gray", label=f"{status}: {why}")
+            if mkey == "tension_peak_ratio":
+                ax.axhline(1.0, color="k", lw=0.8, ls="--")
+            if j == 0:
+                ax.set_ylabel(label, fontsize=8)
+            if cats is not None:
+                ax.set_xticks(range(len(cats)))
+                ax.set_xticklabels(cats, fontsize=8)
+            ax.grid(alpha=0.3)
+        axes[-1, j].set_xlabel(key)
+    if reasons:
+        fig.legend(*axes[0, 0].get_legend_handles_labels(), loc="upper center", ncol=min(len(reasons), 3), fontsize=7)
+    fig.tight_layout(rect=(0, 0, 1, 0.95 if reasons else 1))
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return str(path)
