@@ -257,6 +257,17 @@ def _random_table(r: dict) -> tuple:
     return n, seed, {k: _draws(k, v, n, seed) for k, v in dists.items()}
 
 
+def _check_aircraft(where: str, names: list):
+    """Each varied aircraft name is a preset (checked before [base], which needs one)."""
+    from ..specs import aircraft
+
+    for name in names:
+        try:
+            aircraft(name)
+        except ValueError as exc:
+            raise ValueError(f"{where} aircraft = {name!r}: {exc}") from None
+
+
 def _check_alone(base: dict, where: str, key: str, values: list):
     """Each value of a varied option with [base] alone: the option's own range (simulate's validators)."""
     for v in values:
@@ -280,6 +291,11 @@ def parse_spec(data: dict, source: str = "") -> CampaignSpec:
         base = {k: v for k, v in base.items() if k != "aircraft"}
     varied = {**grid, **draws}
     alone = {**base, **({"aircraft": varied["aircraft"][0]} if "aircraft" in varied else {})}
+    _check_aircraft("[grid]" if "aircraft" in grid else "[random]", varied.get("aircraft", []))
+    try:
+        mission_for(alone)
+    except ValueError as exc:
+        raise ValueError(f"[base] {exc}") from None
     for table, values in (("[grid]", grid), ("[random]", draws)):
         for key, vals in values.items():
             _check_alone(alone, table, key, vals)
