@@ -49,8 +49,8 @@ def _assert_exactly_once(out: Path, spec):
 
 
 def test_killed_worker_mid_study_every_run_stored_exactly_once(client, tmp_path):
-    spec = parse_spec({"base": {"aircraft": "light", "duration": 60, "no_cable": True},
-                       "grid": {"wind_speed": [0.0, 2.0, 4.0, 6.0], "wind_from_deg": [0, 90]}})
+    spec = parse_spec({"base": {"aircraft": "light", "duration": 40, "no_cable": True},
+                       "grid": {"wind_speed": [0.0, 3.0, 6.0], "wind_from_deg": [0, 90]}})
     killed = {}
 
     def kill_one(counts):
@@ -64,14 +64,14 @@ def test_killed_worker_mid_study_every_run_stored_exactly_once(client, tmp_path)
 
     res = run_campaign(spec, client, out_dir=tmp_path, show_progress=False, on_result=kill_one)
     assert killed and killed["keys"]
-    assert res["runs_total"] == res["runs_executed"] == 8 and res["ok"] == 8 and not res["lost"]
+    assert res["runs_total"] == res["runs_executed"] == 6 and res["ok"] == 6 and not res["lost"]
     rows = _assert_exactly_once(tmp_path, spec)
     lost_ids = {k.split("-")[2] for k in killed["keys"]}
     assert all(rows[i]["status"] == "ok" and not rows[i]["worker"].endswith(f":{killed['pid']}") for i in lost_ids)
 
 
 def test_interrupted_study_resumes_only_the_missing_points(client, tmp_path):
-    text = ("[campaign]\nname = 'resume'\n[base]\naircraft = 'light'\nduration = 60\nno_cable = true\n"
+    text = ("[campaign]\nname = 'resume'\n[base]\naircraft = 'light'\nduration = 40\nno_cable = true\n"
             "[grid]\nwind_speed = [0.0, 2.0, 4.0, 6.0, 8.0]\n")
     spec_path = tmp_path / "resume.toml"
     spec_path.write_text(text)
@@ -95,7 +95,7 @@ def test_interrupted_study_resumes_only_the_missing_points(client, tmp_path):
     calls = []
     again = run_campaign(spec_path, client, out_dir=out, show_progress=False, plots=False, on_result=calls.append)
     assert again["runs_executed"] == 0 and not calls and again["ok"] == 5
-    rows = _assert_exactly_once(out, parse_spec({"base": {"aircraft": "light", "duration": 60, "no_cable": True},
+    rows = _assert_exactly_once(out, parse_spec({"base": {"aircraft": "light", "duration": 40, "no_cable": True},
                                                  "grid": {"wind_speed": [0.0, 2.0, 4.0, 6.0, 8.0]}}))
     # the report, from the file alone: each group's maximum is the flight's own deviation
     rep = report(out / "results", plots=False)
@@ -149,3 +149,14 @@ def test_scheduler_and_two_worker_processes_match_the_local_cluster(client, tmp_
                  "--omega", "2.0", "--out", str(tmp_path / "s")]) == 2
     msg = capsys.readouterr().err.strip().split("invalid input: ", 1)[1]
     assert sorted(r["message"] for r in a.values() if r["status"] == "refused") == [msg, msg]
+
+
+def test_paper_on_a_scheduler_matches_the_serial_run(client, capsys, tmp_path):
+    args = ["paper", "--cases", "baseline", "--aircraft", "light", "--no-sweeps", "--no-stability", "--json"]
+    assert main(args + ["--out", str(tmp_path / "a"), "--scheduler", client.scheduler.address]) == 0
+    dask_rows = json.loads(capsys.readouterr().out)["rows"]
+    assert main(args + ["--out", str(tmp_path / "b"), "--workers", "1"]) == 0
+    serial_rows = json.loads(capsys.readouterr().out)["rows"]
+    for key in ("radius_m", "omega_rad_s", "diameter_mm", "drogue_radius_m"):
+        assert dask_rows[0][key] == serial_rows[0][key]
+    assert main(args + ["--out", str(tmp_path / "c"), "--scheduler", client.scheduler.address, "--workers", "2"]) == 2

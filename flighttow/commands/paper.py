@@ -5,8 +5,10 @@ then twelve inferred from the paper's words) x the three aircraft, the optimum (
 strength constraint at 450 MPa: NOTES.md) with its stability; then the Fig. 3 sweep, the Fig. 4
 feasibility per aircraft and the optimum cable shapes of Figs. 5 (baseline) and 6 (100 kg drogue).
 Writes ``results.csv``, ``tables.md`` (each value with the paper's and the relative difference
-where the paper copy gives one), ``sweep.csv`` and the PNGs; prints the comparison. Runs through
-a process pool (``--workers``); also available as ``scripts/reproduce_paper.py``.
+where the paper copy gives one), ``sweep.csv`` and the PNGs; prints the comparison. Runs on Dask
+(``design.map_parallel`` with ``client.get_executor()``): a local cluster of ``--workers``
+processes, or an existing cluster with ``--scheduler ADDR``; ``--workers 1`` runs serially here.
+Also available as ``scripts/reproduce_paper.py``.
 """
 
 from __future__ import annotations
@@ -94,18 +96,29 @@ def markdown(rows: list, cases) -> str:
 
 
 def run(args) -> dict:
+    """Run the optima and sweeps on Dask (``--scheduler``, or ``--workers`` local processes; 1: serial)."""
+    from ..campaign import dask_executor
+
+    if args.scheduler and args.workers is not None:
+        raise ValueError("--workers: sizes the local cluster; with --scheduler the cluster's own workers run the sweeps")
+    workers = None if args.scheduler else check_int(
+        "workers", (os.cpu_count() or 1) if args.workers is None else args.workers, 1, 256)
+    with dask_executor(workers, args.scheduler) as executor:
+        return _run(args, workers, executor)
+
+
+def _run(args, workers: int, executor) -> dict:
     """Run the optima, the sweeps and write every file; returns a summary."""
     from .. import plots
     from ..design import PAPER_VARIATIONS, case_by_name, run_cases, sweep_drogue_radius
     from ..specs import aircraft
 
-    workers = check_int("workers", args.workers, 1, 256)
     strength = check_range("strength-mpa", args.strength_mpa, 0, None, lo_open=True, unit="MPa") * 1e6
     cases = PAPER_VARIATIONS if not args.cases else tuple(case_by_name(c.strip()) for c in args.cases.split(","))
     names = tuple(aircraft(a).name for a in (args.aircraft.split(",") if args.aircraft else AIRCRAFT_NAMES))
     os.makedirs(args.out, exist_ok=True)
     t0 = time.perf_counter()
-    results = run_cases(cases, names, workers=workers, strength_pa=strength, stability=not args.no_stability)
+    results = run_cases(cases, names, executor=executor, workers=workers, strength_pa=strength, stability=not args.no_stability)
     t_opt = time.perf_counter() - t0
     rows = compare_rows(results)
     files = []
@@ -129,7 +142,7 @@ def run(args) -> dict:
     t_sweep = 0.0
     if not args.no_sweeps:
         t1 = time.perf_counter()
-        sweep = sweep_drogue_radius(aircraft_specs=[aircraft(a) for a in names], workers=workers)
+        sweep = sweep_drogue_radius(aircraft_specs=[aircraft(a) for a in names], executor=executor, workers=workers)
         t_sweep = time.perf_counter() - t1
         files.append(plots.plot_drogue_radius_sweep(sweep, os.path.join(args.out, "fig3_drogue_radius.png")))
         for a in names:
@@ -147,14 +160,15 @@ def run(args) -> dict:
     return {
         "out": args.out, "files": files, "cases": len(cases), "aircraft": list(names), "optimisations": len(results),
         "wall_s": time.perf_counter() - t0, "optimisation_wall_s": t_opt, "sweep_wall_s": t_sweep,
-        "workers": workers, "rows": rows, "results": clean,
+        "workers": workers, "scheduler": args.scheduler, "rows": rows, "results": clean,
     }
 
 
 def table(res: dict) -> str:
     """The comparison, one line per case x aircraft."""
+    where = f"on {res['scheduler']}" if res.get("scheduler") else f"with {res['workers']} workers"
     lines = [f"Tables 2-3 recomputed: {res['optimisations']} optimisations in {res['optimisation_wall_s']:.1f} s "
-             f"(sweeps {res['sweep_wall_s']:.1f} s) with {res['workers']} workers; each value: ours (paper, rel. diff)"]
+             f"(sweeps {res['sweep_wall_s']:.1f} s) {where}; each value: ours (paper, rel. diff)"]
     for r in res["rows"]:
         cells = [f"{q[1]} {_cell(r, q[0], q[2])}" for q in QUANTITIES]
         extra = f"[{r['active_constraints']}]" if r["feasible"] else f"INFEASIBLE: {r['reason']}"
@@ -180,7 +194,10 @@ def add_command_wrapper(sub):
         "differences where the paper copy gives them.", run, table,
     )
     p.add_argument("--out", default="paper_out", metavar="DIR", help="output folder")
-    p.add_argument("--workers", type=int, default=os.cpu_count() or 1, metavar="N", help="worker processes (1 = serial)")
+    p.add_argument("--workers", type=int, default=None, metavar="N",
+                   help="worker processes of a local Dask cluster, one thread each (1 = serial; default: one per core)")
+    p.add_argument("--scheduler", default=None, metavar="ADDR",
+                   help="run on an existing Dask cluster: its scheduler's address, e.g. tcp://10.0.0.5:8786")
     p.add_argument("--cases", default="", metavar="LIST", help="comma-separated case names (default: all 17)")
     p.add_argument("--aircraft", default="", metavar="LIST", help="comma-separated aircraft (default: orion,light,fighter)")
     p.add_argument("--strength-mpa", type=float, default=450.0, metavar="S", help="sigma_ut in the strength constraint, MPa")
