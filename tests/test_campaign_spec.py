@@ -110,3 +110,13 @@ def test_conflicting_combination_is_a_refused_run_not_a_bad_spec():
     refused = {r.params["start"]: r.refused for r in spec.runs}
     assert refused["orbit"] is None
     assert "calm-air only" in refused["straight"]
+
+
+def test_example_specs_are_valid():
+    from pathlib import Path
+
+    examples = sorted((Path(__file__).resolve().parents[1] / "examples").glob("campaign_*.toml"))
+    assert examples
+    sizes = {p.name: len(load_spec(p).runs) for p in examples}
+    assert sizes["campaign_wind.toml"] == 3 * 2 * 4
+    assert sizes["campaign_monte_carlo.toml"] == 2 * 8
