@@ -75,10 +75,26 @@ def dask_client(workers: int | None = None, scheduler: str | None = None, client
             yield c
         return
     with dask.config.set({"distributed.scheduler.allowed-failures": ALLOWED_FAILURES}):
-        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
-                               dashboard_address=None, silence_logs=logging.ERROR, env=dict(THREAD_ENV))
+        cluster = _local_cluster(LocalCluster, workers)
         with cluster, Client(cluster) as c:
             yield c
+
+
+def _local_cluster(LocalCluster, workers):
+    """The LocalCluster; its worker processes start with SIGINT ignored (a terminal's Ctrl-C is this process's to handle)."""
+    import signal
+    import threading
+
+    main = threading.current_thread() is threading.main_thread()
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN) if main else None
+    try:
+        return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
+                            dashboard_address=None, silence_logs=logging.ERROR, env=dict(THREAD_ENV),
+                            # no dashboard; the scheduler's small HTTP server on any free port, not 8787
+                            scheduler_kwargs={"dashboard": False, "dashboard_address": "127.0.0.1:0"})
+    finally:
+        if main:
+            signal.signal(signal.SIGINT, previous)
 
 
 @contextmanager
@@ -201,5 +217,6 @@ def run_campaign(spec, client=None, *, out_dir=None, workers: int | None = None,
                 "runs_skipped": len(ids & stored), "lost": lost, "results": str(store.folder),
                 "wall_s": time.perf_counter() - t0, "scheduler": scheduler if client is None else "given client",
                 "workers": workers})
-    (out / "campaign.json").write_text(json.dumps(finite(res), indent=1, allow_nan=False))
+    res = finite(res)
+    (out / "campaign.json").write_text(json.dumps(res, indent=1, allow_nan=False))
     return res
