@@ -14,7 +14,8 @@ The study: the three aircraft x wind speeds 3 and 6 m/s x wind from 0, 90, 180 a
 
 Target: campaign wall time <= 0.6 x serial wall time with 2 workers. Also checks that both gave
 the same JSON run for run (wall times and paths aside) and records the load average before and
-after (the machine is shared). ``--quick``: 6 runs of 60 s, to try the script.
+after (the machine is shared: under the kernel's per-session CPU share, other users' load takes
+the second core from the cluster as well) and the CPU time the runs used in each case. ``--quick``: 6 runs of 60 s, to try the script.
 """
 
 from __future__ import annotations
@@ -32,10 +33,15 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 TARGET_RATIO = 0.6
 
 
+def _timing(key: str) -> bool:
+    """Keys that hold wall-clock times (the flight's, the station-keeping design's, its solves')."""
+    return "wall" in key or "realtime" in key or key in ("design_s", "solve_s")
+
+
 def _stable(obj):
     """A result without what differs between two executions of one flight (wall times, paths)."""
     if isinstance(obj, dict):
-        return {k: _stable(v) for k, v in obj.items() if "wall" not in k and "realtime" not in k and k != "files"}
+        return {k: _stable(v) for k, v in obj.items() if not _timing(k) and k != "files"}
     if isinstance(obj, list):
         return [_stable(v) for v in obj]
     return obj
@@ -84,11 +90,13 @@ def main(argv=None) -> int:
            "met": ratio <= TARGET_RATIO, "same_results": same,
            "statuses": {s: res[s] for s in ("ok", "failed", "refused")}, "lost": len(res["lost"]),
            "loadavg_before": load_before, "loadavg_between": load_mid, "loadavg_after": _load(), "cpus": os.cpu_count(),
+           "serial_cpu_s": sum(v["cpu_s"] for v in serial.values()),
+           "campaign_worker_cpu_s": sum(r["cpu_s"] for r in rows.values()),
            "per_run_serial_wall_s": {k: v["wall_s"] for k, v in serial.items()},
            "per_run_campaign_wall_s": {k: r["wall_s"] for k, r in rows.items()}}
-    print(f"{'case':<28}{'runs':>6}{'wall, s':>10}")
-    print(f"{'serial (one process)':<28}{out['runs']:>6}{serial_s:>10.1f}")
-    print(f"{f'campaign ({a.workers} workers)':<28}{out['runs']:>6}{campaign_s:>10.1f}")
+    print(f"{'case':<28}{'runs':>6}{'wall, s':>10}{'run CPU, s':>12}")
+    print(f"{'serial (one process)':<28}{out['runs']:>6}{serial_s:>10.1f}{out['serial_cpu_s']:>12.1f}")
+    print(f"{f'campaign ({a.workers} workers)':<28}{out['runs']:>6}{campaign_s:>10.1f}{out['campaign_worker_cpu_s']:>12.1f}")
     print(f"ratio {ratio:.3f} (target <= {TARGET_RATIO}: {'met' if out['met'] else 'MISSED'}); same results run for run: "
           f"{same}; statuses {out['statuses']}; load average before/between/after {load_before} {load_mid} {out['loadavg_after']}")
     Path(a.out).write_text(json.dumps(out, indent=1))

@@ -32,10 +32,15 @@ def client():
         yield c
 
 
+def _timing(key: str) -> bool:
+    """Keys that hold wall-clock times (the flight's, the station-keeping design's, its solves')."""
+    return "wall" in key or "realtime" in key or key in ("design_s", "solve_s")
+
+
 def _stable(obj):
     """The result without what differs between two executions of one flight (wall times, paths)."""
     if isinstance(obj, dict):
-        return {k: _stable(v) for k, v in obj.items() if "wall" not in k and "realtime" not in k and k != "files"}
+        return {k: _stable(v) for k, v in obj.items() if not _timing(k) and k != "files"}
     if isinstance(obj, list):
         return [_stable(v) for v in obj]
     return obj

@@ -67,12 +67,13 @@ def _fly(params: dict, out_dir: str, records, plots: bool) -> dict:
 def run_point(params: dict, out_dir: str | None = None, records=(), plots: bool = False) -> dict:
     """Run one point (options ``params``); records go to ``out_dir`` (None: a temporary folder, removed).
 
-    Returns the outcome: ``status``, ``message``, ``stop_time_s``, ``wall_s``, ``worker``
+    Returns the outcome: ``status``, ``message``, ``stop_time_s``, ``wall_s``, ``cpu_s`` (this process's
+    CPU time), ``worker``
     (host:pid), the metrics and ``result`` (``simulate --json``'s object; ok runs only).
     """
     for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
         os.environ.setdefault(var, "1")
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     tmp = None
     if out_dir is None:
         tmp = out_dir = tempfile.mkdtemp(prefix="flighttow-run-")
@@ -84,5 +85,6 @@ def run_point(params: dict, out_dir: str | None = None, records=(), plots: bool 
         if tmp is not None:
             shutil.rmtree(tmp, ignore_errors=True)
     out["wall_s"] = time.perf_counter() - t0
+    out["cpu_s"] = time.process_time() - c0
     out["worker"] = f"{socket.gethostname()}:{os.getpid()}"
     return out

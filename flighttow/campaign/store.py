@@ -8,7 +8,7 @@ whole and no half-written row. The folder opens in one line as a table:
 ``polars.read_parquet("OUT/results/*.parquet")``.
 
 Rows: ``run_id``, ``status`` ("ok", "refused" or "failed"), ``message`` (the refusal or the stop
-reason), ``stop_time_s`` (simulated time at which a failed flight stopped), ``wall_s``, ``worker``
+reason), ``stop_time_s`` (simulated time at which a failed flight stopped), ``wall_s``, ``cpu_s``, ``worker``
 (host:pid that ran it), the
 envelope metrics (``METRICS``), ``params_json`` (the run's options) and ``result_json`` (the
 JSON ``flighttow simulate --json`` prints for it, without NaN: non-finite numbers are null).
@@ -37,7 +37,8 @@ METRICS = (
     ("realtime_factor", "simulated s per wall s"),
 )
 ROW_SCHEMA = [("run_id", pa.string()), ("status", pa.string()), ("message", pa.string()),
-              ("stop_time_s", pa.float64()), ("wall_s", pa.float64()), ("worker", pa.string())] + \
+              ("stop_time_s", pa.float64()), ("wall_s", pa.float64()), ("cpu_s", pa.float64()),
+              ("worker", pa.string())] + \
              [(k, pa.float64()) for k, _ in METRICS] + [("params_json", pa.string()), ("result_json", pa.string())]
 STATUSES = ("ok", "refused", "failed")
 
