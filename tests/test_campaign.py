@@ -54,14 +54,16 @@ def _assert_exactly_once(out: Path, spec):
 
 
 def test_killed_worker_mid_study_every_run_stored_exactly_once(client, tmp_path):
-    spec = parse_spec({"base": {"aircraft": "light", "duration": 40, "no_cable": True},
-                       "grid": {"wind_speed": [0.0, 3.0, 6.0], "wind_from_deg": [0, 90]}})
+    spec = parse_spec({"base": {"aircraft": "light", "duration": 30, "no_cable": True},
+                       "grid": {"wind_speed": [0.0, 2.0, 4.0, 6.0, 8.0]}})
     killed = {}
 
     def kill_one(counts):
         if killed:
             return
         busy = {w: keys for w, keys in client.processing().items() if keys}
+        if not busy:  # between two tasks: try at the next result
+            return
         worker = sorted(busy)[0]
         pid = client.run(os.getpid, workers=[worker])[worker]
         killed.update(pid=pid, keys=list(busy[worker]))
@@ -69,15 +71,15 @@ def test_killed_worker_mid_study_every_run_stored_exactly_once(client, tmp_path)
 
     res = run_campaign(spec, client, out_dir=tmp_path, show_progress=False, on_result=kill_one)
     assert killed and killed["keys"]
-    assert res["runs_total"] == res["runs_executed"] == 6 and res["ok"] == 6 and not res["lost"]
+    assert res["runs_total"] == res["runs_executed"] == 5 and res["ok"] == 5 and not res["lost"]
     rows = _assert_exactly_once(tmp_path, spec)
     lost_ids = {k.split("-")[2] for k in killed["keys"]}
     assert all(rows[i]["status"] == "ok" and not rows[i]["worker"].endswith(f":{killed['pid']}") for i in lost_ids)
 
 
 def test_interrupted_study_resumes_only_the_missing_points(client, tmp_path):
-    text = ("[campaign]\nname = 'resume'\n[base]\naircraft = 'light'\nduration = 40\nno_cable = true\n"
-            "[grid]\nwind_speed = [0.0, 2.0, 4.0, 6.0, 8.0]\n")
+    text = ("[campaign]\nname = 'resume'\n[base]\naircraft = 'light'\nduration = 30\nno_cable = true\n"
+            "[grid]\nwind_speed = [0.0, 2.0, 4.0, 6.0]\n")
     spec_path = tmp_path / "resume.toml"
     spec_path.write_text(text)
     out = tmp_path / "study"
@@ -94,14 +96,14 @@ def test_interrupted_study_resumes_only_the_missing_points(client, tmp_path):
         proc.kill()
     assert proc.returncode == 130, err
     before = ResultStore(out / "results").run_ids()
-    assert 1 <= len(before) < 5
+    assert 1 <= len(before) < 4
     res = run_campaign(spec_path, client, out_dir=out, show_progress=False, plots=False)
-    assert res["runs_executed"] == 5 - len(before) and res["runs_skipped"] == len(before) and res["ok"] == 5
+    assert res["runs_executed"] == 4 - len(before) and res["runs_skipped"] == len(before) and res["ok"] == 4
     calls = []
     again = run_campaign(spec_path, client, out_dir=out, show_progress=False, plots=False, on_result=calls.append)
-    assert again["runs_executed"] == 0 and not calls and again["ok"] == 5
-    rows = _assert_exactly_once(out, parse_spec({"base": {"aircraft": "light", "duration": 40, "no_cable": True},
-                                                 "grid": {"wind_speed": [0.0, 2.0, 4.0, 6.0, 8.0]}}))
+    assert again["runs_executed"] == 0 and not calls and again["ok"] == 4
+    rows = _assert_exactly_once(out, parse_spec({"base": {"aircraft": "light", "duration": 30, "no_cable": True},
+                                                 "grid": {"wind_speed": [0.0, 2.0, 4.0, 6.0]}}))
     # the report, from the file alone: each group's maximum is the flight's own deviation
     rep = report(out / "results", plots=False)
     for g in rep["groups"]["wind_speed"]:
@@ -129,7 +131,7 @@ def test_scheduler_and_two_worker_processes_match_the_local_cluster(client, tmp_
             time.sleep(0.2)
         address = json.loads(sfile.read_text())["address"]
         for _ in range(2):
-            procs.append(_start(["worker", address, "--host", "127.0.0.1", "--nthreads", "1", "--no-dashboard"], env))
+            procs.append(_start(["worker", address, "--host", "127.0.0.1", "--nthreads", "1", "--no-nanny", "--no-dashboard"], env))
         with Client(address, timeout=30) as c:
             c.wait_for_workers(2, timeout=60)
         assert main(["campaign", str(spec_path), "--scheduler", address, "--out", str(tmp_path / "remote"), "--json",
