@@ -504,8 +504,8 @@ def _campaign_x(rows, key):
 
 def _reason(msg) -> str:
     """A short legend label for a failure message."""
-    text = str(msg or "no message").split(":")[0 if not str(msg).startswith("simulation stopped") else 1].strip()
-    return text[:40]
+    text = str(msg or "no message").removeprefix("simulation stopped: ").strip()
+    return text if len(text) <= 48 else text[:47] + "..."
 
 
 def plot_campaign_envelope(rows, varied, metrics, path) -> str:

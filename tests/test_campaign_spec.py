@@ -7,6 +7,7 @@ spec's message must name the key the user wrote; none of it flies.
 
 import itertools
 import json
+from pathlib import Path
 
 import pytest
 
@@ -113,10 +114,47 @@ def test_conflicting_combination_is_a_refused_run_not_a_bad_spec():
 
 
 def test_example_specs_are_valid():
-    from pathlib import Path
-
     examples = sorted((Path(__file__).resolve().parents[1] / "examples").glob("campaign_*.toml"))
     assert examples
     sizes = {p.name: len(load_spec(p).runs) for p in examples}
     assert sizes["campaign_wind.toml"] == 3 * 2 * 4
     assert sizes["campaign_monte_carlo.toml"] == 2 * 8
+
+
+def _row(i, status, wind, offset=None, message=None):
+    return {"run_id": f"r{i:015d}", "status": status, "message": message, "params": {"aircraft": "light", "wind_speed": wind},
+            "drogue_offset_m": offset, "altitude_dev_max_m": float("nan") if status != "ok" else 0.5 * i,
+            "result": {"steady": {"x": float("inf")}} if status == "ok" else None}
+
+
+def test_report_remakes_the_envelope_from_the_results_alone(tmp_path, capsys):
+    from flighttow.campaign import ResultStore
+
+    store = ResultStore(tmp_path / "study" / "results")
+    rows = [_row(1, "ok", 3.0, 1.5), _row(2, "ok", 3.0, 4.0), _row(3, "ok", 6.0, 2.5),
+            _row(4, "failed", 6.0, message="simulation stopped: stall at 12 s"), _row(5, "refused", 9.0, message="bank")]
+    for r in rows:
+        store.write(r)
+    (store.folder / ".r9.123.tmp").write_bytes(b"half a file")  # what a crash mid-write leaves: ignored
+    assert main(["campaign", "--report", str(store.folder), "--json"]) == 0
+    res = json.loads(capsys.readouterr().out)
+    assert (res["runs_total"], res["ok"], res["failed"], res["refused"]) == (5, 3, 1, 1)
+    groups = {g["value"]: g for g in res["groups"]["wind_speed"]}
+    assert groups[3.0]["drogue_offset_m_max"] == 4.0 and groups[6.0]["drogue_offset_m_max"] == 2.5
+    assert groups[3.0]["altitude_dev_max_m_max"] == 1.0 and groups[9.0]["drogue_offset_m_max"] is None
+    assert {f["message"] for f in res["failures"]} == {"simulation stopped: stall at 12 s", "bank"}
+    assert Path(res["files"][0]).is_file()
+    stored = {r["run_id"]: r for r in store.read()}
+    assert stored["r000000000000001"]["result"] == {"steady": {"x": None}}  # no NaN/inf in the JSON
+    assert stored["r000000000000004"]["altitude_dev_max_m"] is None
+
+
+def test_unwritable_out_and_missing_results_refused(tmp_path, capsys):
+    spec = tmp_path / "s.toml"
+    spec.write_text("[base]\naircraft = 'light'\nno_cable = true\n")
+    blocker = tmp_path / "file"
+    blocker.write_text("")
+    assert main(["campaign", str(spec), "--out", str(blocker / "sub")]) == 2
+    assert "--out" in capsys.readouterr().err
+    assert main(["campaign", "--report", str(tmp_path / "none")]) == 2
+    assert "--report" in capsys.readouterr().err

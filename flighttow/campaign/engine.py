@@ -40,7 +40,7 @@ from pathlib import Path
 
 from .runner import run_point
 from .spec import CampaignSpec, load_spec, parse_spec
-from .store import ResultStore, finite
+from .store import ResultStore, finite, make_folder
 
 ALLOWED_FAILURES = 3
 """Workers a task may lose (die while running it) before Dask gives up on it (KilledWorker)."""
@@ -197,7 +197,7 @@ def run_campaign(spec, client=None, *, out_dir=None, workers: int | None = None,
 
     spec = as_spec(spec)
     out = Path(out_dir or spec.out_dir)
-    store = ResultStore(out / "results")
+    store = ResultStore(make_folder(out / "results"))
     t0 = time.perf_counter()
     stored = store.run_ids()
     todo = [r for r in spec.runs if r.run_id not in stored and r.refused is None]

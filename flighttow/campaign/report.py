@@ -19,7 +19,7 @@ import json
 import math
 from pathlib import Path
 
-from .store import METRICS, ResultStore, finite
+from .store import METRICS, ResultStore, finite, make_folder
 
 MAX_GROUPS = 12
 BINS = 5
@@ -96,9 +96,9 @@ def report(results, out_dir=None, *, plots: bool = True) -> dict:
     rows = store.read()
     if not rows:
         raise ValueError(f"--report {results}: holds no results (no .parquet file)")
-    out = Path(out_dir) if out_dir else store.folder.parent
+    out = make_folder(out_dir) if out_dir and plots else Path(out_dir) if out_dir else store.folder.parent
     res = summarise(rows, None, out, plots=plots)
-    res.update({"results": str(store.folder), "runs_total": len(rows), "runs_executed": 0})
+    res.update({"name": store.folder.parent.name, "results": str(store.folder), "runs_total": len(rows), "runs_executed": 0})
     return finite(res)
 
 

@@ -56,6 +56,18 @@ def finite(obj):
     return obj
 
 
+def make_folder(path, option: str = "--out") -> Path:
+    """Create ``path`` (and its parents); a one-line ValueError naming ``option`` when it cannot be."""
+    p = Path(path)
+    try:
+        p.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise ValueError(f"{option} {path}: cannot create the folder: {exc.strerror or exc}") from None
+    if not os.access(p, os.W_OK):
+        raise ValueError(f"{option} {path}: the folder is not writable")
+    return p
+
+
 def _param_type(value):
     """Arrow type of an option value (bool before int: a bool is an int in Python)."""
     if isinstance(value, bool):
