@@ -37,6 +37,7 @@ import hashlib
 import itertools
 import json
 import math
+import tempfile
 import tomllib
 import zlib
 from dataclasses import dataclass, field
@@ -108,7 +109,9 @@ def mission_for(params: dict, out_dir: str | None = None, records=(), plots: boo
     opts = simulate_options()
     for key, value in params.items():
         setattr(ns, opts[key].dest, value)
-    ns.out = out_dir
+    # checking only the options (out_dir None): an output folder that is never written, so the
+    # current directory's state cannot refuse a run (the campaign checks its own folder)
+    ns.out = out_dir if out_dir is not None else str(Path(tempfile.gettempdir()) / "flighttow-campaign-check")
     if out_dir is not None:
         ns.rrd = str(Path(out_dir) / "flight.rrd") if "rrd" in records else None
         ns.tlog = str(Path(out_dir) / "flight.tlog") if "tlog" in records else None
