@@ -17,6 +17,7 @@ from __future__ import annotations
 import argparse
 import json
 import signal
+from pathlib import Path
 
 import pytest
 
@@ -34,6 +35,7 @@ BASES = {
     "simulate": ["--aircraft", "light", "--radius", "214.5", "--omega", "0.2455", "--altitude", "2900", "--duration", "2",
                  "--no-cable", "--masses", "20"],
     "replay": ["--masses", "20", "--to", "5"],
+    "campaign": [str(Path(__file__).resolve().parents[1] / "examples" / "campaign_smoke.toml")],
 }
 def _numeric_options():
     parser = build_parser()
@@ -70,7 +72,7 @@ def _argv(cmd, opt, value, nargs, tmp_path, tlog_path):
         del base[i:i + 2]
     if cmd == "replay":
         base = [str(tlog_path)] + base
-    if cmd in ("simulate", "paper"):
+    if cmd in ("simulate", "paper", "campaign"):
         base += ["--out", str(tmp_path / "out")]
     return [cmd, *base, opt, *([value] * nargs), "--json"]
 
