@@ -131,7 +131,7 @@ def test_scheduler_and_two_worker_processes_match_the_local_cluster(client, tmp_
             time.sleep(0.2)
         address = json.loads(sfile.read_text())["address"]
         for _ in range(2):
-            procs.append(_start(["worker", address, "--host", "127.0.0.1", "--nthreads", "1", "--no-nanny", "--no-dashboard"], env))
+            procs.append(_start(["worker", address, "--host", "127.0.0.1", "--nthreads", "1", "--no-dashboard"], env))
         with Client(address, timeout=30) as c:
             c.wait_for_workers(2, timeout=60)
         assert main(["campaign", str(spec_path), "--scheduler", address, "--out", str(tmp_path / "remote"), "--json",
@@ -140,7 +140,11 @@ def test_scheduler_and_two_worker_processes_match_the_local_cluster(client, tmp_
         for p in procs:
             p.terminate()
         for p in procs:
-            p.wait(timeout=30)
+            try:
+                p.wait(timeout=30)
+            except subprocess.TimeoutExpired:
+                p.kill()
+                p.wait(timeout=30)
     remote = json.loads(capsys.readouterr().out)
     assert (remote["runs_total"], remote["ok"], remote["refused"], remote["failed"]) == (4, 2, 2, 0)
     local = run_campaign(spec_path, client, out_dir=tmp_path / "local", show_progress=False, plots=False)
