@@ -9,7 +9,8 @@ A spec has up to four tables (every key is a ``flighttow simulate`` long option 
     [random]              # n, seed, and a distribution per option
 
 The study is the product of the grid's values (in the file's key order) and the ``n`` random
-draws (the same draws for every grid point). Distributions: ``{uniform = [lo, hi]}``,
+draws (the same draws for every grid point); an option in ``[grid]`` or ``[random]`` overrides
+its ``[base]`` value, and may not be in both. Distributions: ``{uniform = [lo, hi]}``,
 ``{normal = [mean, sd]}``, ``{integers = [lo, hi]}`` (both ends included) and
 ``{choice = [a, b, ...]}``. Each option draws from its own generator seeded by ``(seed, option
 name)``, one value at a time, so raising ``n`` keeps the earlier draws and adding an option
