@@ -3,7 +3,10 @@
 Frames: positions and vectors are in the local ENU frame of ``flighttow.geodesy.LocalFrame``
 (origin on the ground below the orbit centre, x east, y north, z up) unless the name says
 otherwise. Angles in radians. Per-sample arrays have length N = len(t_s); the cable's node
-positions are kept at a decimated rate (``t_nodes_s``, K samples).
+positions are kept at a decimated rate (``t_nodes_s``, K samples). ``cable_prediction_enu_m``
+((n + 1, 3), empty when none) is the models' cable shape at the last cable frame, drogue to tow
+point, described by ``meta["cable_prediction"]`` (``flight.cable_shape``; files written before
+it existed load with it empty).
 
 Saved and loaded as a compressed ``.npz`` (``save`` / ``load``) so that plots, rerun and
 MAVLink writers can be run again on a finished flight.
@@ -65,6 +68,7 @@ class FlightRecord:
     drogue_enu_m: np.ndarray
     t_nodes_s: np.ndarray = field(default_factory=lambda: np.zeros(0))
     nodes_enu_m: np.ndarray = field(default_factory=lambda: np.zeros((0, 0, 3)))
+    cable_prediction_enu_m: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
     commanded: dict = field(default_factory=dict)
     meta: dict = field(default_factory=dict)
 
