@@ -18,6 +18,12 @@ modules plots. Uses the non-interactive Agg backend.
   solution (``station_keeping_figure``, also side by side for several records, e.g. compensated
   beside uncompensated: ``plot_station_keeping``)
   (``flight_plot_data`` prepares the arrays).
+* ``cable_shape_figure`` — with the cable, the flown cable at the record's last cable frame
+  against the models' shape for that instant (the equilibrium at the flown orbit in calm air,
+  the periodic solution in wind: ``FlightRecord.cable_prediction_enu_m``, see
+  ``flight.cable_shape``), like the paper's Fig. 5 b-c in the ground frame: a side view
+  (altitude against horizontal distance from the orbit centre) and a top view (east, north),
+  with the drogue's end zoomed in each (``cable_shape_data`` prepares the arrays).
 """
 
 from __future__ import annotations
@@ -428,8 +434,9 @@ def plot_flight(record, out_dir, *, prefix: str = "") -> list:
     metres against the aircraft's hundreds, and its mean circle over the second half of the
     flight), ``altitude.png``, ``airspeed.png``, ``bank.png`` (|wind-axis bank mu| and |Euler
     roll|, deg) and, with the cable, ``drogue.png`` (drogue radius about the orbit centre and
-    drogue altitude) and ``tension.png`` (tow tension at the aircraft). A record without the
-    cable (NaN drogue) gets the first four only.
+    drogue altitude), ``tension.png`` (tow tension at the aircraft) and, when the record holds
+    cable frames, ``cable_shape.png`` (``cable_shape_figure``); a station-keeping flight adds
+    ``station_keeping.png``. A record without the cable (NaN drogue) gets the first four only.
     """
     from pathlib import Path
 
@@ -485,6 +492,108 @@ def plot_flight(record, out_dir, *, prefix: str = "") -> list:
         ax.set_title(f"{name}: tow tension at the aircraft")
         ax.grid(True, alpha=0.3)
         save(fig, "tension")
+        shape = cable_shape_figure(record)
+        if shape is not None:
+            save(shape, "cable_shape")
     if (record.meta or {}).get("station_keeping"):
         save(station_keeping_figure({"station keeping": record}), "station_keeping")
     return [str(x) for x in paths]
+
+
+# --- the cable's shape at the end of a flight -----------------------------------------------------
+
+
+def cable_shape_data(record) -> dict | None:
+    """The arrays ``cable_shape_figure`` draws (ENU m; None when the record has no cable frames).
+
+    Keys: ``t_s`` (time of the record's last cable frame), ``centre_enu_m`` (2,), ``flown``
+    (n + 1, 3: its nodes, drogue first, then the tow point at that time), ``predicted`` ((n + 1, 3)
+    or None), ``label`` (what was predicted), ``side_flown`` / ``side_predicted`` ((n + 1, 2):
+    horizontal distance from the orbit centre, altitude above sea level).
+    """
+    nodes = np.asarray(record.nodes_enu_m, dtype=float)
+    if nodes.ndim != 3 or not nodes.size or not len(record.t_nodes_s):
+        return None
+    t_end = float(record.t_nodes_s[-1])
+    tow = np.asarray(record.towpoint_enu_m, dtype=float)
+    top = np.array([np.interp(t_end, record.t_s, tow[:, k]) for k in range(3)])
+    flown = np.vstack([nodes[-1], top[None, :]])
+    centre = np.array((record.commanded or {}).get("centre_enu_m", (0.0, 0.0))[:2], dtype=float)
+    pred = np.asarray(getattr(record, "cable_prediction_enu_m", np.zeros((0, 3))), dtype=float)
+    pred = pred if pred.ndim == 2 and len(pred) else None
+    info = (record.meta or {}).get("cable_prediction") or {}
+
+    def side(p):
+        return None if p is None else np.column_stack([np.hypot(p[:, 0] - centre[0], p[:, 1] - centre[1]),
+                                                       p[:, 2] + record.h0_m])
+
+    return {"t_s": t_end, "centre_enu_m": centre, "flown": flown, "predicted": pred,
+            "label": info.get("label", "no prediction in the record"), "side_flown": side(flown),
+            "side_predicted": side(pred)}
+
+
+def _zoom_inset(ax, curves, rect, xlim, ylim, title):
+    """An inset of ``ax`` at ``rect`` drawing ``curves`` [(xy (k, 2), style dict)] within the limits."""
+    ins = ax.inset_axes(rect)
+    for xy, style in curves:
+        ins.plot(xy[:, 0], xy[:, 1], **style)
+    ins.set_xlim(*xlim)
+    ins.set_ylim(*ylim)
+    ins.set_title(title, fontsize=7)
+    ins.tick_params(labelsize=6)
+    ins.grid(True, alpha=0.3)
+    return ins
+
+
+def cable_shape_figure(record):
+    """The cable at the end of the run against the prediction (``cable_shape_data``): a Figure
+    (caller closes it), or None without cable frames. a) side view, altitude against horizontal
+    distance from the orbit centre, with the lowest 5 % of the cable's height zoomed; b) top view
+    (east, north, equal scales); c) the top view zoomed on the drogue's end and the orbit centre."""
+    d = cable_shape_data(record)
+    if d is None:
+        return None
+    fig, (axs, axt, axz) = plt.subplots(1, 3, figsize=(16.5, 5.6), gridspec_kw={"width_ratios": [1.1, 1.1, 0.9]})
+    flown_style = {"color": "C0", "lw": 1.6, "label": f"flown at t = {d['t_s']:.0f} s"}
+    pred_style = {"color": "k", "lw": 1.0, "ls": "--", "label": d["label"]}
+    has_pred = d["predicted"] is not None
+    sides = [(d["side_flown"], flown_style)] + ([(d["side_predicted"], pred_style)] if has_pred else [])
+    tops = [(d["flown"][:, :2], flown_style)] + ([(d["predicted"][:, :2], pred_style)] if has_pred else [])
+    for xy, style in sides:
+        axs.plot(xy[:, 0], xy[:, 1], **style)
+    f = d["side_flown"]
+    axs.plot(*f[-1], "^", color="C3", ms=8, label="tow point")
+    axs.plot(*f[0], "o", color="k", ms=5, label="drogue")
+    axs.set_xlabel("horizontal distance from the orbit centre, m")
+    axs.set_ylabel("altitude, m")
+    axs.set_title(f"a) {record.aircraft}: side view")
+    axs.legend(fontsize=8, loc="upper left")
+    allside = np.vstack([xy for xy, _ in sides])
+    z0, z1 = allside[:, 1].min(), allside[:, 1].max()
+    low = allside[allside[:, 1] <= z0 + 0.05 * (z1 - z0)]
+    _zoom_inset(axs, sides, [0.55, 0.08, 0.4, 0.4], (0.0, 1.1 * max(low[:, 0].max(), 1.0)),
+                (z0 - 0.01 * (z1 - z0), z0 + 0.05 * (z1 - z0)), "lowest 5 % of the height")
+    dr, c = d["flown"][0, :2], d["centre_enu_m"]
+    for ax in (axt, axz):
+        for xy, style in tops:
+            ax.plot(xy[:, 0], xy[:, 1], **style)
+        ax.plot(*d["flown"][-1, :2], "^", color="C3", ms=8, label="tow point")
+        ax.plot(*dr, "o", color="k", ms=5, label="drogue")
+        ax.plot(*c, "+", color="0.3", ms=12, mew=1.5, label="orbit centre")
+        ax.set_aspect("equal", adjustable="datalim")
+        ax.set_xlabel("east, m")
+        ax.set_ylabel("north, m")
+    axt.set_title(f"b) {record.aircraft}: top view")
+    r_d = float(np.hypot(*(dr - c)))
+    miss = 0.0 if not has_pred else float(np.hypot(*(dr - d["predicted"][0, :2])))
+    span = max(5.0, 2.0 * miss, 1.5 * r_d if r_d < 50.0 else 0.0)
+    axz.set_xlim(dr[0] - span, dr[0] + span)
+    axz.set_ylim(dr[1] - span, dr[1] + span)
+    axz.set_aspect("equal", adjustable="box")
+    axz.set_title("c) top view at the drogue's end")
+    axz.legend(fontsize=8, loc="upper left")
+    for ax in (axs, axt, axz):
+        ax.grid(True, alpha=0.3)
+    fig.suptitle("Cable shape at the end of the run (ground frame)" +
+                 ("" if has_pred else ": no prediction stored in the record"))
+    return fig

@@ -440,6 +440,30 @@ def _station_summary(ac, comp, keeper, setup, res, design_s) -> dict:
     }
 
 
+def _predict_and_plot(m: Mission, rec, rec_path, res, cmd, comp, keeper) -> list:
+    """Put the predicted cable shape at the end of the run on the record (the equilibrium at the
+    flown orbit in calm air, the periodic solution in station keeping; ``flight.cable_shape``),
+    save it again and draw the figures; returns the figures' paths."""
+    from .cable_shape import attach_cable_prediction
+
+    if m.cable and comp is not None:
+        shift = [0.0, 0.0, 0.0]
+        if keeper is not None:  # the outer loop moved the designed orbit (cmd) to keeper.cmd
+            shift = [keeper.cmd.centre_enu_m[0] - cmd.centre_enu_m[0], keeper.cmd.centre_enu_m[1] - cmd.centre_enu_m[1],
+                     keeper.cmd.altitude_m - cmd.altitude_m]
+        attach_cable_prediction(rec, periodic=comp.state, shift_enu_m=shift,
+                                label="periodic solution (moved as the station keeper moved the orbit)")
+    elif m.cable and res.equilibrium is not None:
+        attach_cable_prediction(rec, equilibrium=res.equilibrium, label="equilibrium at the flown orbit")
+    if "cable_prediction" in rec.meta:
+        rec.save(rec_path)
+    if not m.plots:
+        return []
+    from ..plots import plot_flight
+
+    return plot_flight(rec, m.output_dir)
+
+
 def fly_mission(mission: Mission, *, progress=None, log=None) -> MissionResult:
     """Fly ``mission`` and validate what it settled to; returns a ``MissionResult``.
 
@@ -470,13 +494,10 @@ def fly_mission(mission: Mission, *, progress=None, log=None) -> MissionResult:
         rec.meta["station_keeping"] = {"target_enu_m": [float(v) for v in comp.target_enu_m], "window_from_s": t_from,
                                        "period_s": comp.path.period_s,
                                        "predicted_drogue_enu_m": st.drogue_enu_m[:-1].tolist()}
+    if m.cable:
+        rec.commanded.setdefault("drogue_altitude_m", orb["drogue_altitude_m"])
     rec_path = out_dir / "flight.npz"
     rec.save(rec_path)
-    plots = []
-    if m.plots:
-        from ..plots import plot_flight
-
-        plots = plot_flight(rec, out_dir)
     sv = steady_values(rec, t_from)
     steady = orbit_rows(sv, cmd)
     res = MissionResult(m, rec, {}, steady, t_from, {}, start_equilibrium=eq if steq is None else steq)
@@ -507,6 +528,7 @@ def fly_mission(mission: Mission, *, progress=None, log=None) -> MissionResult:
         eqk = res.equilibrium if not m.windy else solve_equilibrium(
             cable, drogue, res.drogue["towpoint_orbit_radius_m"], sv["omega_rad_s"], eq.drogue_altitude_m)
         res.kick = compare_kick(rec, load, eqk, m.kick_m)
+    plots = _predict_and_plot(m, rec, rec_path, res, cmd, comp, keeper)
     if live is not None:
         streamed = live.close()
         res.records = write_records(replace(m.records, mavlink=None), rec)

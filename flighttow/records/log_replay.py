@@ -113,6 +113,18 @@ def _track_summary(r: LogReplay, geo, sel, local, lever, segments) -> dict:
     return out
 
 
+def _fitted_circle(local) -> dict:
+    """The orbit a replayed track flew, as the record's ``commanded`` circle (empty when not orbiting):
+    the least-squares circle through the CG's horizontal positions at their mean altitude."""
+    if not local.orbiting or len(local.t_s) < 3:
+        return {}
+    from .track import fit_circle
+
+    centre, radius, rms = fit_circle(local.cg_enu_m[:, :2])
+    return {"radius_m": radius, "altitude_m": float(np.mean(local.cg_enu_m[:, 2])), "centre_enu_m": centre.tolist(),
+            "fit_rms_m": rms, "source": "circle fitted to the logged track"}
+
+
 def _telemetry(r: LogReplay, tlog, geo, local, record, result, records: dict) -> None:
     """The input log's messages with the replay's cable channels (~10 Hz), to a tlog and/or live."""
     from . import mavlink
@@ -174,7 +186,8 @@ def replay_log(r: LogReplay, *, progress=None, warn=None) -> LogReplayResult:
     records, record = {}, None
     if r.rrd or r.tlog or r.mavlink or r.record:
         record = replay_record(local, result, airspeed_m_s=None if geo.airspeed_m_s is None else sel.airspeed_m_s,
-                               t_airspeed_s=sel.t_s, meta={"start_unix_s": geo.t0_unix_s, "log": str(r.log)})
+                               t_airspeed_s=sel.t_s, commanded=_fitted_circle(local),
+                               meta={"start_unix_s": geo.t0_unix_s, "log": str(r.log)})
         if r.record:
             record.save(r.record)
             records["record"] = {"path": str(r.record)}
