@@ -567,11 +567,15 @@ def cable_shape_figure(record):
     axs.set_xlabel("horizontal distance from the orbit centre, m")
     axs.set_ylabel("altitude, m")
     axs.set_title(f"a) {record.aircraft}: side view")
-    axs.legend(fontsize=8, loc="upper left")
     allside = np.vstack([xy for xy, _ in sides])
     z0, z1 = allside[:, 1].min(), allside[:, 1].max()
     low = allside[allside[:, 1] <= z0 + 0.05 * (z1 - z0)]
-    _zoom_inset(axs, sides, [0.55, 0.08, 0.4, 0.4], (0.0, 1.1 * max(low[:, 0].max(), 1.0)),
+    x0, x1 = allside[:, 0].min(), allside[:, 0].max()
+    pad = max(0.1 * np.ptp(low[:, 0]), 0.5)
+    left = f[0, 0] > 0.5 * (x0 + x1)  # the drogue's end on the right: the inset on the left
+    axs.legend(fontsize=8, loc="upper right" if left else "upper left")
+    _zoom_inset(axs, sides, [0.08 if left else 0.55, 0.08, 0.38, 0.4],
+                (max(low[:, 0].min() - pad, 0.0) if not left else low[:, 0].min() - pad, low[:, 0].max() + pad),
                 (z0 - 0.01 * (z1 - z0), z0 + 0.05 * (z1 - z0)), "lowest 5 % of the height")
     dr, c = d["flown"][0, :2], d["centre_enu_m"]
     for ax in (axt, axz):
@@ -580,6 +584,8 @@ def cable_shape_figure(record):
         ax.plot(*d["flown"][-1, :2], "^", color="C3", ms=8, label="tow point")
         ax.plot(*dr, "o", color="k", ms=5, label="drogue")
         ax.plot(*c, "+", color="0.3", ms=12, mew=1.5, label="orbit centre")
+        if has_pred:
+            ax.plot(*d["predicted"][0, :2], "x", color="k", ms=7, label="predicted drogue")
         ax.set_aspect("equal", adjustable="datalim")
         ax.set_xlabel("east, m")
         ax.set_ylabel("north, m")
@@ -591,7 +597,7 @@ def cable_shape_figure(record):
     axz.set_ylim(dr[1] - span, dr[1] + span)
     axz.set_aspect("equal", adjustable="box")
     axz.set_title("c) top view at the drogue's end")
-    axz.legend(fontsize=8, loc="upper left")
+    axz.legend(fontsize=7, loc="best")
     for ax in (axs, axt, axz):
         ax.grid(True, alpha=0.3)
     fig.suptitle("Cable shape at the end of the run (ground frame)" +

@@ -122,3 +122,114 @@ def test_record_hooks_for_commands(record, tmp_path):
     with pytest.raises(ValueError, match="cable-rate"):
         write_records(bad, record)
     assert write_records(parser.parse_args([]), record) == {}
+
+
+# --- the default blueprint (issue 16): read back with rerun's RrdReader ---------------------------
+
+
+def _angle_deg(eye, look, pts) -> np.ndarray:
+    """Angle of each point from the camera's line of sight, deg."""
+    eye, look = np.asarray(eye, float), np.asarray(look, float)
+    axis = (look - eye) / np.linalg.norm(look - eye)
+    v = np.asarray(pts, float) - eye
+    return np.degrees(np.arccos(np.clip(v @ axis / np.linalg.norm(v, axis=1), -1.0, 1.0)))
+
+
+def _views(path) -> dict:
+    return {v["name"]: v for v in rerun_log.read_rrd_blueprint(path)}
+
+
+@pytest.fixture(scope="module")
+def small_circle(tmp_path_factory):
+    """A tall system (3 km of height) with the drogue on a 2 m circle, over 1.3 orbits."""
+    rec = orbit_record(radius_m=230.0, speed_m_s=53.0, altitude_m=2870.0, duration_s=200.0, rate_hz=10.0,
+                       drogue_radius_m=2.0, drogue_altitude_m=0.0, n_nodes=60, node_rate_hz=2.0)
+    rec.commanded["drogue_altitude_m"] = 0.0
+    path = tmp_path_factory.mktemp("bp") / "flight.rrd"
+    rerun_log.write_flight_rrd(rec, path)
+    return rec, path
+
+
+def test_whole_system_camera_holds_aircraft_cable_drogue_and_target(small_circle):
+    rec, path = small_circle
+    verify(path)
+    views = _views(path)
+    whole = [v for v in views.values() if v["kind"] == "3D" and v.get("contents") == ["$origin/**"]]
+    assert len(whole) == 1 and whole[0]["origin"] == "world"
+    eye = whole[0]["eye"]
+    pts = np.vstack([rec.pos_enu_m, rec.nodes_enu_m.reshape(-1, 3), rec.drogue_enu_m, [[0.0, 0.0, 0.0]]])
+    ang = _angle_deg(eye["position"], eye["look_target"], pts)
+    # within rerun's vertical half field of view (the view is wider than tall), with a margin
+    assert ang.max() < 0.85 * rerun_log.FOV_Y_DEG / 2
+    # and the system is not a speck: its farthest point is beyond 60 % of the half field of view
+    assert ang.max() > 0.6 * rerun_log.FOV_Y_DEG / 2
+    assert eye["eye_up"] == [0.0, 0.0, 1.0]
+
+
+def test_drogue_zoom_shows_the_circle_and_the_target(small_circle):
+    rec, path = small_circle
+    zoom = [v for v in _views(path).values() if v["kind"] == "3D" and "world/drogue_circle" in v.get("contents", [])]
+    assert len(zoom) == 1 and "world/target" in zoom[0]["contents"] and "world/aircraft" not in zoom[0]["contents"]
+    circle = np.array(rerun_log.read_rrd_column(path, "world/drogue_circle", "LineStrips3D:strips")[0][0])
+    # the drogue's mean circle: radius 2 m about the orbit centre at the drogue's altitude
+    assert np.allclose(np.hypot(circle[:, 0], circle[:, 1]), 2.0, rtol=1e-3) and np.allclose(circle[:, 2], 0.0, atol=1e-6)
+    target = np.array(rerun_log.read_rrd_column(path, "world/target", "Points3D:positions")[0])
+    assert np.allclose(target, [[0.0, 0.0, 0.0]])
+    eye = zoom[0]["eye"]
+    ang = _angle_deg(eye["position"], eye["look_target"], np.vstack([circle, target]))
+    assert ang.max() < rerun_log.FOV_Y_DEG / 2  # all in view
+    assert ang.max() > 0.3 * rerun_log.FOV_Y_DEG / 2  # and large: zoomed on 2 m, not the 3 km system
+
+
+def test_one_unit_per_time_series_panel(small_circle):
+    _, path = small_circle
+    series = [v for v in _views(path).values() if v["kind"] == "TimeSeries"]
+    assert len(series) >= 6
+    seen = set()
+    for v in series:
+        units = set()
+        for ent in v["contents"]:
+            names = rerun_log.read_rrd_column(path, ent, "SeriesLines:names")
+            assert names, ent
+            label = names[0][0]
+            units.add(label[label.rindex("[") + 1:label.rindex("]")])
+            seen.add(ent)
+        assert len(units) == 1, (v["name"], units)
+        assert v["name"].endswith(f"[{units.pop()}]")
+    assert {"plots/airspeed_m_s", "plots/altitude_m", "plots/tow_tension_n"} <= seen
+    panel_of = {e: v["name"] for v in series for e in v["contents"]}
+    assert panel_of["plots/airspeed_m_s"] != panel_of["plots/altitude_m"]
+
+
+def test_local_top_view_beside_the_map(small_circle):
+    rec, path = small_circle
+    views = _views(path)
+    top = [v for v in views.values() if v["kind"] == "2D"]
+    assert len(top) == 1 and top[0]["origin"] == "top" and any(v["kind"] == "Map" for v in views.values())
+    track = np.array(rerun_log.read_rrd_column(path, "top/path", "LineStrips2D:strips")[0][0])
+    # east right, north up: rerun's 2-D y points down, so the track is logged as (east, -north)
+    assert np.allclose(track[0], [rec.pos_enu_m[0, 0], -rec.pos_enu_m[0, 1]], atol=1e-2)
+    b = top[0]["bounds"]
+    assert b["x_range"][0] < track[:, 0].min() and track[:, 0].max() < b["x_range"][1]
+    assert b["y_range"][0] < track[:, 1].min() and track[:, 1].max() < b["y_range"][1]
+    assert "/top/drogue_circle" in rerun_log.read_rrd_entities(path)
+
+
+def test_station_keeping_target_and_excursion_circle(tmp_path):
+    """In wind the drogue circles a point 30 m east of the orbit centre: the excursion circle is
+    centred there with the drogue's 2 m radius (closed form), the target where the meta puts it."""
+    rec = orbit_record(duration_s=130.0, rate_hz=10.0, speed_m_s=60.0, radius_m=600.0, drogue_radius_m=2.0,
+                       drogue_altitude_m=5.0)
+    rec.drogue_enu_m = rec.drogue_enu_m + np.array([30.0, 0.0, 0.0])
+    one_orbit_s = 2.0 * np.pi / (60.0 / 600.0)  # the window: the last whole orbit
+    rec.meta["station_keeping"] = {"target_enu_m": [25.0, 1.0, 0.0], "window_from_s": 130.0 - one_orbit_s,
+                                   "predicted_drogue_enu_m": (rec.drogue_enu_m[::50] + 1.0).tolist()}
+    path = tmp_path / "wind.rrd"
+    rerun_log.write_flight_rrd(rec, path)
+    verify(path)
+    circle = np.array(rerun_log.read_rrd_column(path, "world/drogue_circle", "LineStrips3D:strips")[0][0])
+    assert np.allclose(np.hypot(circle[:, 0] - 30.0, circle[:, 1]), 2.0, atol=0.02)
+    assert np.allclose(circle[:, 2], 5.0, atol=1e-6)
+    target = np.array(rerun_log.read_rrd_column(path, "world/target", "Points3D:positions")[0])
+    assert np.allclose(target, [[25.0, 1.0, 0.0]])
+    assert "/world/predicted_drogue_path" in rerun_log.read_rrd_entities(path)
