@@ -108,7 +108,8 @@ def test_mode_traces_are_the_linear_modal_motion(eq_st):
 def test_smoke_plot_flight_with_and_without_cable(tmp_path):
     with_cable = plots.plot_flight(orbit_record(duration_s=60.0), tmp_path / "c")
     names = [p.rsplit("/", 1)[-1] for p in with_cable]
-    assert names == ["ground_track.png", "altitude.png", "airspeed.png", "bank.png", "drogue.png", "tension.png"]
+    assert names == ["ground_track.png", "altitude.png", "airspeed.png", "bank.png", "drogue.png", "tension.png",
+                     "cable_shape.png"]
     without = plots.plot_flight(orbit_record(duration_s=60.0, cable=False), tmp_path / "n", prefix="x_")
     assert [p.rsplit("/", 1)[-1] for p in without] == ["x_ground_track.png", "x_altitude.png", "x_airspeed.png", "x_bank.png"]
     for p in with_cable + without:
@@ -142,5 +143,58 @@ def test_flight_plots_draw_the_drogue_on_its_circle_at_its_own_scale():
     fig = plots.ground_track_figure(rec_nc)
     try:
         assert len(fig.axes) == 1
+    finally:
+        plots.plt.close(fig)
+
+
+# --- the cable's shape at the end of a flight (issue 16) -----------------------------------------
+
+
+@pytest.mark.parametrize("direction", [1, -1])
+def test_cable_shape_prediction_is_the_equilibrium_turned_to_the_flown_towpoint(eq_st, direction):
+    """The predicted shape is the equilibrium turned about the orbit axis: every node keeps its
+    distance from the axis and its altitude (the side view is the equilibrium's own), the tow
+    point sits at the flown tow point's azimuth, and the drogue leads or lags the tow point by the
+    equilibrium's angle with the orbit's sense (mirrored for a clockwise orbit)."""
+    from flighttow.flight.cable_shape import attach_cable_prediction
+
+    eq, _ = eq_st
+    rec = orbit_record(duration_s=33.0, radius_m=eq.radius_m, altitude_m=eq.towpoint_altitude_m, n_nodes=20)
+    rec.commanded["direction"] = direction
+    attach_cable_prediction(rec, equilibrium=eq, label="equilibrium")
+    d = plots.cable_shape_data(rec)
+    want = np.vstack([eq.positions_rot_m, eq.towpoint_rot_m])
+    np.testing.assert_allclose(d["side_predicted"][:, 0], np.hypot(want[:, 0], want[:, 1]), atol=1e-9)
+    np.testing.assert_allclose(d["side_predicted"][:, 1], want[:, 2], atol=1e-9)
+    tow_flown = rec.towpoint_enu_m[np.searchsorted(rec.t_s, rec.t_nodes_s[-1])]
+    az = np.arctan2(d["predicted"][:, 1], d["predicted"][:, 0])
+    assert az[-1] == pytest.approx(np.arctan2(tow_flown[1], tow_flown[0]), abs=1e-9)
+    lag_rot = np.arctan2(want[0, 1], want[0, 0])  # the drogue's angle from the tow point's, rotating frame
+    assert np.angle(np.exp(1j * (az[0] - az[-1]))) == pytest.approx(direction * lag_rot, abs=1e-9)
+    # the flown shape drawn is the record's last cable frame, closed at the tow point
+    np.testing.assert_allclose(d["flown"][:-1], rec.nodes_enu_m[-1], atol=1e-12)
+    fig = plots.cable_shape_figure(rec)
+    try:
+        axs, axt = fig.axes[:2]
+        np.testing.assert_allclose(axs.lines[1].get_xydata(), d["side_predicted"], atol=1e-9)
+        np.testing.assert_allclose(axt.lines[1].get_xydata(), d["predicted"][:, :2], atol=1e-9)
+    finally:
+        plots.plt.close(fig)
+
+
+def test_old_records_load_without_a_prediction(tmp_path):
+    """A record saved before ``cable_prediction_enu_m`` existed loads, and its figure says so."""
+    rec = orbit_record(duration_s=10.0)
+    rec.save(tmp_path / "new.npz")
+    with np.load(tmp_path / "new.npz") as z:
+        old = {k: z[k] for k in z.files if k != "cable_prediction_enu_m"}
+    np.savez_compressed(tmp_path / "old.npz", **old)
+    from flighttow.flight.record import FlightRecord
+
+    back = FlightRecord.load(tmp_path / "old.npz")
+    assert back.cable_prediction_enu_m.shape == (0, 3) and plots.cable_shape_data(back)["predicted"] is None
+    fig = plots.cable_shape_figure(back)
+    try:
+        assert "no prediction" in fig._suptitle.get_text()
     finally:
         plots.plt.close(fig)
