@@ -26,13 +26,16 @@ REL = 1e-7
 
 def _close(a, b, path="") -> list[str]:
     """Differences between a new JSON value ``a`` and its reference ``b`` (numbers to REL relative;
-    keys added since the reference are allowed: the contract is "add freely")."""
+    keys added since the reference are allowed: the contract is "add freely"; so are figures appended
+    to ``files.plots``)."""
     if isinstance(a, dict) and isinstance(b, dict):
         bad = [f"{path}: keys missing {sorted(set(b) - set(a))}"] if set(b) - set(a) else []
         for k in set(a) & set(b):
             bad += _close(a[k], b[k], f"{path}.{k}")
         return bad
     if isinstance(a, list) and isinstance(b, list):
+        if path == ".files.plots" and len(a) > len(b):  # figures added since (cable_shape.png): the old ones first
+            a = a[:len(b)]
         if len(a) != len(b):
             return [f"{path}: lengths {len(a)} != {len(b)}"]
         return [d for i, (x, y) in enumerate(zip(a, b)) for d in _close(x, y, f"{path}[{i}]")]

@@ -515,9 +515,12 @@ def write_flight_rrd(record, path, *, cable_rate_hz: float = 5.0, trail_s: float
             "camera": {"system": system_cam, "zoom": zoom_cam}}
 
 
-def _cable_blueprint(nodes, tow, drogue_m, circle_radius_m, circle_altitude_m, frame_name) -> rrb.Blueprint:
+def _cable_blueprint(nodes, tow, drogue_m, circle_radius_m, circle_altitude_m, frame_name, *, drogue_circle=None,
+                     summary_md=None) -> rrb.Blueprint:
     """A cable recording's layout: the 3-D view framing every shape, the towpoint, drogue and
-    circle (``frame_camera``), beside panels of tension [N], drogue radius [m], drogue altitude [m]."""
+    circle (``frame_camera``); with ``drogue_circle`` (centre (3,), radius) a second 3-D view
+    zoomed on it; beside them the ``summary_md`` text, or panels of tension [N], drogue radius [m],
+    drogue altitude [m] for a sequence of shapes."""
     pts = [nodes.reshape(-1, 3)]
     for extra in (tow, drogue_m):
         if extra is not None:
@@ -525,14 +528,21 @@ def _cable_blueprint(nodes, tow, drogue_m, circle_radius_m, circle_altitude_m, f
     if circle_radius_m is not None and circle_altitude_m is not None:
         pts.append(_circle(float(circle_radius_m), float(circle_altitude_m), 32))
     cam = frame_camera(np.vstack(pts))
-    view = rrb.Spatial3DView(origin="world", name=f"3-D ({frame_name}, m)", eye_controls=_eye(cam))
-    return rrb.Blueprint(rrb.Horizontal(view, rrb.Vertical(*_series_views(PANELS[:3])), column_shares=[3, 2]),
-                         collapse_panels=True)
+    left = rrb.Spatial3DView(origin="world", name=f"whole cable (3-D, {frame_name}, m)", eye_controls=_eye(cam))
+    if drogue_circle is not None:
+        centre, radius = np.asarray(drogue_circle[0], dtype=float), max(float(drogue_circle[1]), 1.0)
+        zoom = frame_camera(_circle(radius, 0.0, 16) + centre, azimuth_deg=-70.0, elevation_deg=50.0, min_distance_m=10.0)
+        left = rrb.Vertical(left, rrb.Spatial3DView(origin="world", name=f"drogue and its orbit (3-D, {frame_name}, m)",
+                                                    contents=list(ZOOM_CONTENTS), eye_controls=_eye(zoom)),
+                            row_shares=[3, 2])
+    right = (rrb.TextDocumentView(origin="summary", name="equilibrium") if summary_md is not None
+             else rrb.Vertical(*_series_views(PANELS[:3])))
+    return rrb.Blueprint(rrb.Horizontal(left, right, column_shares=[3, 2]), collapse_panels=True)
 
 
 def write_cable_rrd(path, nodes_m, *, t_nodes_s=None, towpoint_m=None, t_s=None, tension_n=None,
                     drogue_m=None, circle_radius_m=None, circle_altitude_m=None, cable_rate_hz: float = 5.0,
-                    frame_name: str = "inertial ENU") -> dict:
+                    frame_name: str = "inertial ENU", drogue_circle=None, summary_md: str | None = None) -> dict:
     """Write one cable shape or a sequence of them to an .rrd file.
 
     ``write_cable_rrd(equilibrium, path)`` (a ``CableEquilibrium`` first) is
@@ -543,7 +553,10 @@ def write_cable_rrd(path, nodes_m, *, t_nodes_s=None, towpoint_m=None, t_s=None,
     towpoint; ``tension_n`` (N,) at ``t_s`` goes to ``plots/tow_tension_n`` and ``drogue_m``
     (N, 3) to ``world/drogue`` and the drogue radius/altitude series. ``circle_radius_m`` /
     ``circle_altitude_m`` draw the towpoint orbit. ``frame_name`` labels the 3-D view (e.g.
-    "rotating frame" for an equilibrium). Returns a summary dict.
+    "rotating frame" for an equilibrium). ``drogue_circle`` = (centre (3,), radius) draws the
+    drogue's orbit (``world/drogue_circle``, with ``world/target`` at its centre) and adds a view
+    zoomed on it; ``summary_md`` (markdown, ``summary``) replaces the time series beside the 3-D
+    views (for one shape, where they would hold one point). Returns a summary dict.
     """
     if hasattr(path, "positions_rot_m"):  # write_cable_rrd(eq, path)
         return write_equilibrium_rrd(path, nodes_m)
@@ -558,7 +571,16 @@ def write_cable_rrd(path, nodes_m, *, t_nodes_s=None, towpoint_m=None, t_s=None,
         t_nodes = np.asarray(t_nodes_s, dtype=float)
     tow_t = None if t_s is None else np.asarray(t_s, dtype=float)
     tow = None if towpoint_m is None else np.asarray(towpoint_m, dtype=float)
-    rec = _recording(path, _cable_blueprint(nodes, tow, drogue_m, circle_radius_m, circle_altitude_m, frame_name))
+    rec = _recording(path, _cable_blueprint(nodes, tow, drogue_m, circle_radius_m, circle_altitude_m, frame_name,
+                                            drogue_circle=drogue_circle, summary_md=summary_md))
+    if summary_md is not None:
+        rec.log("summary", rr.TextDocument(summary_md, media_type=rr.MediaType.MARKDOWN), static=True)
+    if drogue_circle is not None:
+        centre, radius = np.asarray(drogue_circle[0], dtype=float), float(drogue_circle[1])
+        rec.log("world/drogue_circle", rr.LineStrips3D([_circle(max(radius, 1e-3), 0.0) + centre], colors=[(60, 200, 255)],
+                                                       radii=[-1.5], labels=[f"drogue orbit {radius:.3g} m"]), static=True)
+        rec.log("world/target", rr.Points3D([centre], colors=[(255, 60, 60)], radii=[-7.0], labels=["orbit axis"]),
+                static=True)
     keep = np.arange(len(t_nodes)) if single else _frame_indices(t_nodes, cable_rate_hz)
     strips = []
     for k in keep:
@@ -613,12 +635,25 @@ def write_tow_rrd(result, path, *, cable_rate_hz: float = 5.0) -> dict:
         circle_radius_m=result.radius_m, circle_altitude_m=result.altitude_m, cable_rate_hz=cable_rate_hz)
 
 
+def _equilibrium_md(eq) -> str:
+    rows = [("tow point orbit radius", eq.radius_m, "m"), ("omega", eq.omega_rad_s, "rad/s"),
+            ("tow point altitude", eq.towpoint_altitude_m, "m"), ("drogue orbit radius", eq.drogue_radius_m, "m"),
+            ("drogue altitude", eq.drogue_altitude_m, "m"), ("top tension", eq.top_tension_n, "N"),
+            ("max tension", eq.max_tension_n, "N"), ("cable extension", eq.cable_extension_m, "m"),
+            ("residual", eq.residual, "")]
+    lines = ["| quantity | value | unit |", "|---|---|---|"] + [f"| {k} | {v:.6g} | {u} |" for k, v, u in rows]
+    return "## Cable equilibrium (rotating frame)\n\nx towards the aircraft, y along its velocity, z up.\n\n" + "\n".join(lines)
+
+
 def write_equilibrium_rrd(eq, path) -> dict:
-    """Write a ``CableEquilibrium`` (one shape, rotating frame) to an .rrd file."""
+    """Write a ``CableEquilibrium`` (one shape, rotating frame) to an .rrd file: the whole cable,
+    the drogue's orbit zoomed, and a table of the equilibrium's values."""
+    drogue = np.asarray(eq.positions_rot_m[0], dtype=float)
     return write_cable_rrd(
-        path, eq.positions_rot_m, towpoint_m=eq.towpoint_rot_m, drogue_m=eq.positions_rot_m[0],
+        path, eq.positions_rot_m, towpoint_m=eq.towpoint_rot_m, drogue_m=drogue,
         t_s=np.zeros(1), tension_n=np.array([eq.top_tension_n]),
-        circle_radius_m=eq.radius_m, circle_altitude_m=eq.towpoint_altitude_m, frame_name="rotating frame")
+        circle_radius_m=eq.radius_m, circle_altitude_m=eq.towpoint_altitude_m, frame_name="rotating frame",
+        drogue_circle=(np.array([0.0, 0.0, drogue[2]]), float(eq.drogue_radius_m)), summary_md=_equilibrium_md(eq))
 
 
 def read_rrd_entities(path) -> dict:
