@@ -233,3 +233,24 @@ def test_station_keeping_target_and_excursion_circle(tmp_path):
     target = np.array(rerun_log.read_rrd_column(path, "world/target", "Points3D:positions")[0])
     assert np.allclose(target, [[25.0, 1.0, 0.0]])
     assert "/world/predicted_drogue_path" in rerun_log.read_rrd_entities(path)
+
+
+def test_equilibrium_recording_frames_the_cable_and_zooms_on_the_drogue_orbit(tmp_path):
+    from flighttow.equilibrium import solve_equilibrium
+    from flighttow.specs import CableSpec, DrogueSpec
+
+    eq = solve_equilibrium(CableSpec(length_m=1000.0, n_masses=20), DrogueSpec(), 200.0, 0.25)
+    path = tmp_path / "eq.rrd"
+    rerun_log.write_equilibrium_rrd(eq, path)
+    views = rerun_log.read_rrd_blueprint(path)
+    whole = next(v for v in views if v["kind"] == "3D" and v["contents"] == ["$origin/**"])
+    pts = np.vstack([eq.positions_rot_m, eq.towpoint_rot_m])
+    assert _angle_deg(whole["eye"]["position"], whole["eye"]["look_target"], pts).max() < rerun_log.FOV_Y_DEG / 2
+    zoom = next(v for v in views if v["kind"] == "3D" and "world/drogue_circle" in v["contents"])
+    circle = np.array(rerun_log.read_rrd_column(path, "world/drogue_circle", "LineStrips3D:strips")[0][0])
+    # the drogue's orbit: a circle about the axis through the drogue
+    assert np.allclose(np.hypot(circle[:, 0], circle[:, 1]), np.hypot(*eq.positions_rot_m[0, :2]), rtol=1e-6)
+    assert _angle_deg(zoom["eye"]["position"], zoom["eye"]["look_target"], circle).max() < rerun_log.FOV_Y_DEG / 2
+    assert any(v["kind"] == "TextDocument" for v in views)
+    text = rerun_log.read_rrd_column(path, "summary", "TextDocument:text")[0][0]
+    assert f"{eq.drogue_radius_m:.6g}" in text and f"{eq.top_tension_n:.6g}" in text
