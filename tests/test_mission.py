@@ -67,7 +67,15 @@ def test_simulate_output_unchanged(name, tmp_path):
     lines, ref_lines = text.splitlines(), ref_text.splitlines()
     assert len(lines) == len(ref_lines)
     for a, b in zip(lines, ref_lines):
-        assert a == b or (name == "light_kick" and _numbers_close(a, b)), f"\n{a}\n{b}"
+        assert a == b or (name == "light_kick" and _numbers_close(a, b)) or _more_plots(a, b), f"\n{a}\n{b}"
+
+
+def _more_plots(line_a: str, line_b: str) -> bool:
+    """The "written: ... and N plots" line with figures added since the reference (cable_shape.png)."""
+    pat = r"(.*written: .* and )(\d+)( plots.*)"
+    ma, mb = re.fullmatch(pat, line_a), re.fullmatch(pat, line_b)
+    return bool(ma and mb and ma.group(1) == mb.group(1) and ma.group(3) == mb.group(3)
+                and int(ma.group(2)) > int(mb.group(2)))
 
 
 def test_readme_python_example_runs(tmp_path, monkeypatch):
