@@ -161,7 +161,7 @@ def _blueprint(with_map: bool = True, panels=PANELS) -> rrb.Blueprint:
     )
 
 
-def frame_camera(points_m, *, azimuth_deg: float = -70.0, elevation_deg: float = 20.0,
+def frame_camera(points_m, *, azimuth_deg: float = -70.0, elevation_deg: float = 30.0,
                  min_distance_m: float = 1.0) -> dict:
     """An orbital 3-D camera that holds all ``points_m`` (K, 3) in view.
 
@@ -187,11 +187,14 @@ def _eye(cam: dict) -> rrb.EyeControls3D:
 
 
 def flight_blueprint(system_cam: dict, zoom_cam: dict, top_bounds, panels=PANELS, *, title: str = "ENU",
-                     duration_s: float | None = None) -> rrb.Blueprint:
+                     duration_s: float | None = None, circle: dict | None = None) -> rrb.Blueprint:
     """The default layout of a flight or replay recording (see the module docstring); ``duration_s``
-    opens the time axes on the whole record."""
+    opens the time axes on the whole record; ``circle`` (``drogue_scene``'s) names the drogue's
+    circle in the zoom view's title."""
     whole = rrb.Spatial3DView(origin="world", name=f"whole system (3-D, {title}, m)", eye_controls=_eye(system_cam))
-    zoom = rrb.Spatial3DView(origin="world", name="drogue and target (3-D, m)", contents=list(ZOOM_CONTENTS),
+    short = {"mean radius": "mean r", "excursion": "excursion r"}
+    zname = "drogue zoom (3-D, m)" + (f", {short[circle['kind']]} {circle['radius_m']:.3g} m" if circle else "")
+    zoom = rrb.Spatial3DView(origin="world", name=zname, contents=list(ZOOM_CONTENTS),
                              eye_controls=_eye(zoom_cam))
     (x0, x1), (y0, y1) = top_bounds
     top = rrb.Spatial2DView(origin="top", name="top view (east right, north up, m)",
@@ -297,9 +300,9 @@ def drogue_scene(record) -> dict:
     return {"centre_enu_m": centre, "target_enu_m": target, "circle": circle}
 
 
-def _zoom_camera(scene: dict, pos_m) -> dict:
+def _zoom_camera(scene: dict) -> dict:
     """The drogue zoom's camera: the drogue's circle and the target in view, from the south-south-east
-    and 50 deg above (at least 10 m away); without a drogue, the target from the aircraft's scale."""
+    and 50 deg above (at least 10 m away); without a drogue, the target alone."""
     pts = [scene["target_enu_m"]]
     c = scene["circle"]
     if c is not None:
@@ -361,7 +364,7 @@ def _log_aircraft(rec, record, pos, t_rel, scale):
     rec.send_columns("world/aircraft", indexes=[rr.TimeColumn("sim_time", duration=t_rel)],
                      columns=rr.Transform3D.columns(translation=pos, quaternion=quat))
     rec.log("world/path", rr.LineStrips3D([pos[:: max(1, len(pos) // 5000)]], colors=[(180, 180, 180)],
-                                          radii=[-1.0]), static=True)
+                                          radii=[-1.5]), static=True)
 
 
 def _log_static_marks(rec, record, scene):
@@ -381,9 +384,7 @@ def _log_static_marks(rec, record, scene):
     c = scene["circle"]
     if c is not None:
         circ = _circle(max(c["radius_m"], 1e-3), 0.0) + c["centre_enu_m"]
-        label = f"drogue {c['kind']} {c['radius_m']:.3g} m"
-        rec.log("world/drogue_circle", rr.LineStrips3D([circ], colors=[(60, 200, 255)], radii=[-1.5], labels=[label]),
-                static=True)
+        rec.log("world/drogue_circle", rr.LineStrips3D([circ], colors=[(60, 200, 255)], radii=[-1.5]), static=True)
         rec.log("top/drogue_circle", rr.LineStrips2D([circ[:, :2] * flip], colors=[(60, 200, 255)], radii=[-1.0]),
                 static=True)
     sk = (record.meta or {}).get("station_keeping")
@@ -405,9 +406,10 @@ def _log_cable_and_drogue(rec, record, t, t_rel, has_drogue, cable_rate_hz, trai
     flip = np.array([1.0, -1.0])
     frames = 0
     if has_drogue.any():
+        rec.log("world/drogue", rr.Points3D.from_fields(labels=["drogue"], show_labels=True), static=True)
         _per_frame(rec, "world/drogue", t_rel[has_drogue],
                    rr.Points3D.columns(positions=drogue[has_drogue], radii=np.full(int(has_drogue.sum()), -6.0),
-                                       colors=np.tile([[250, 120, 0]], (int(has_drogue.sum()), 1))))
+                                       colors=np.tile([[255, 170, 0]], (int(has_drogue.sum()), 1))))
     t_nodes = np.asarray(record.t_nodes_s, dtype=float)
     nodes = np.asarray(record.nodes_enu_m, dtype=float)
     tow = np.asarray(record.towpoint_enu_m, dtype=float)
@@ -497,9 +499,9 @@ def write_flight_rrd(record, path, *, cable_rate_hz: float = 5.0, trail_s: float
     scene = drogue_scene(record)
     pts = _system_points(record, scene)
     system_cam = frame_camera(pts)
-    zoom_cam = _zoom_camera(scene, pos)
+    zoom_cam = _zoom_camera(scene)
     bp = flight_blueprint(system_cam, zoom_cam, _top_bounds(pts[:, :2]), _panels_for(record, extra_series),
-                          duration_s=float(t_rel[-1]))
+                          duration_s=float(t_rel[-1]), circle=scene["circle"])
     rec = _recording(path, bp)
     finite = pts[np.isfinite(pts).all(axis=1)]
     extent = float(np.ptp(finite, axis=0).max()) if len(finite) > 1 else 0.0
