@@ -475,29 +475,35 @@ def plot_flight(record, out_dir, *, prefix: str = "") -> list:
     series("bank", d["bank_deg"], "bank, deg (flown = wind-axis bank |mu|)",
            extra=("Euler roll |phi|", d["roll_deg"]))
     if d["cable"]:
-        fig, (a1, a2) = plt.subplots(2, 1, figsize=(6.4, 5.6), sharex=True)
-        a1.plot(t, d["drogue_radius_m"], color="C3", lw=0.8)
-        a1.set_ylabel("drogue radius, m")
-        a1.set_title(f"{name}: drogue orbit radius (about the orbit centre) and altitude")
-        a2.plot(t, d["drogue_altitude_m"], color="C3", lw=0.8)
-        a2.set_ylabel("drogue altitude, m")
-        a2.set_xlabel("time, s")
-        for a in (a1, a2):
-            a.grid(True, alpha=0.3)
-        save(fig, "drogue")
-        fig, ax = plt.subplots(figsize=(6.4, 3.6))
-        ax.plot(t, d["tension_n"], lw=0.8)
-        ax.set_xlabel("time, s")
-        ax.set_ylabel("tension, N")
-        ax.set_title(f"{name}: tow tension at the aircraft")
-        ax.grid(True, alpha=0.3)
-        save(fig, "tension")
-        shape = cable_shape_figure(record)
-        if shape is not None:
-            save(shape, "cable_shape")
+        _cable_figures(record, d, save)
     if (record.meta or {}).get("station_keeping"):
         save(station_keeping_figure({"station keeping": record}), "station_keeping")
     return [str(x) for x in paths]
+
+
+def _cable_figures(record, d, save) -> None:
+    """``plot_flight``'s cable figures: drogue radius and altitude, tension, the cable's shape."""
+    t, name = d["t_s"], record.aircraft
+    fig, (a1, a2) = plt.subplots(2, 1, figsize=(6.4, 5.6), sharex=True)
+    a1.plot(t, d["drogue_radius_m"], color="C3", lw=0.8)
+    a1.set_ylabel("drogue radius, m")
+    a1.set_title(f"{name}: drogue orbit radius (about the orbit centre) and altitude")
+    a2.plot(t, d["drogue_altitude_m"], color="C3", lw=0.8)
+    a2.set_ylabel("drogue altitude, m")
+    a2.set_xlabel("time, s")
+    for a in (a1, a2):
+        a.grid(True, alpha=0.3)
+    save(fig, "drogue")
+    fig, ax = plt.subplots(figsize=(6.4, 3.6))
+    ax.plot(t, d["tension_n"], lw=0.8)
+    ax.set_xlabel("time, s")
+    ax.set_ylabel("tension, N")
+    ax.set_title(f"{name}: tow tension at the aircraft")
+    ax.grid(True, alpha=0.3)
+    save(fig, "tension")
+    shape = cable_shape_figure(record)
+    if shape is not None:
+        save(shape, "cable_shape")
 
 
 # --- the cable's shape at the end of a flight -----------------------------------------------------

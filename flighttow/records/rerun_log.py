@@ -193,7 +193,7 @@ def flight_blueprint(system_cam: dict, zoom_cam: dict, top_bounds, panels=PANELS
     circle in the zoom view's title."""
     whole = rrb.Spatial3DView(origin="world", name=f"whole system (3-D, {title}, m)", eye_controls=_eye(system_cam))
     short = {"mean radius": "mean r", "excursion": "excursion r"}
-    zname = "drogue zoom (3-D, m)" + (f", {short[circle['kind']]} {circle['radius_m']:.3g} m" if circle else "")
+    zname = "drogue zoom" + (f", {short[circle['kind']]} {circle['radius_m']:.3g} m" if circle else " (3-D, m)")
     zoom = rrb.Spatial3DView(origin="world", name=zname, contents=list(ZOOM_CONTENTS),
                              eye_controls=_eye(zoom_cam))
     (x0, x1), (y0, y1) = top_bounds
@@ -534,12 +534,25 @@ def _cable_blueprint(nodes, tow, drogue_m, circle_radius_m, circle_altitude_m, f
     if drogue_circle is not None:
         centre, radius = np.asarray(drogue_circle[0], dtype=float), max(float(drogue_circle[1]), 1.0)
         zoom = frame_camera(_circle(radius, 0.0, 16) + centre, azimuth_deg=-70.0, elevation_deg=50.0, min_distance_m=10.0)
-        left = rrb.Vertical(left, rrb.Spatial3DView(origin="world", name=f"drogue and its orbit (3-D, {frame_name}, m)",
+        left = rrb.Vertical(left, rrb.Spatial3DView(origin="world", name=f"drogue orbit, r {float(drogue_circle[1]):.3g} m "
+                                                                         f"(3-D, {frame_name}, m)",
                                                     contents=list(ZOOM_CONTENTS), eye_controls=_eye(zoom)),
                             row_shares=[3, 2])
     right = (rrb.TextDocumentView(origin="summary", name="equilibrium") if summary_md is not None
              else rrb.Vertical(*_series_views(PANELS[:3])))
     return rrb.Blueprint(rrb.Horizontal(left, right, column_shares=[3, 2]), collapse_panels=True)
+
+
+def _log_summary_and_circle(rec, summary_md, drogue_circle) -> None:
+    """The text beside a single cable shape, the drogue's orbit and its axis point."""
+    if summary_md is not None:
+        rec.log("summary", rr.TextDocument(summary_md, media_type=rr.MediaType.MARKDOWN), static=True)
+    if drogue_circle is not None:
+        centre, radius = np.asarray(drogue_circle[0], dtype=float), float(drogue_circle[1])
+        rec.log("world/drogue_circle", rr.LineStrips3D([_circle(max(radius, 1e-3), 0.0) + centre], colors=[(60, 200, 255)],
+                                                       radii=[-1.5]), static=True)
+        rec.log("world/target", rr.Points3D([centre], colors=[(255, 60, 60)], radii=[-7.0], labels=["orbit axis"]),
+                static=True)
 
 
 def write_cable_rrd(path, nodes_m, *, t_nodes_s=None, towpoint_m=None, t_s=None, tension_n=None,
@@ -575,14 +588,7 @@ def write_cable_rrd(path, nodes_m, *, t_nodes_s=None, towpoint_m=None, t_s=None,
     tow = None if towpoint_m is None else np.asarray(towpoint_m, dtype=float)
     rec = _recording(path, _cable_blueprint(nodes, tow, drogue_m, circle_radius_m, circle_altitude_m, frame_name,
                                             drogue_circle=drogue_circle, summary_md=summary_md))
-    if summary_md is not None:
-        rec.log("summary", rr.TextDocument(summary_md, media_type=rr.MediaType.MARKDOWN), static=True)
-    if drogue_circle is not None:
-        centre, radius = np.asarray(drogue_circle[0], dtype=float), float(drogue_circle[1])
-        rec.log("world/drogue_circle", rr.LineStrips3D([_circle(max(radius, 1e-3), 0.0) + centre], colors=[(60, 200, 255)],
-                                                       radii=[-1.5], labels=[f"drogue orbit {radius:.3g} m"]), static=True)
-        rec.log("world/target", rr.Points3D([centre], colors=[(255, 60, 60)], radii=[-7.0], labels=["orbit axis"]),
-                static=True)
+    _log_summary_and_circle(rec, summary_md, drogue_circle)
     keep = np.arange(len(t_nodes)) if single else _frame_indices(t_nodes, cable_rate_hz)
     strips = []
     for k in keep:
