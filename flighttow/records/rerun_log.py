@@ -616,7 +616,7 @@ def write_cable_rrd(path, nodes_m, *, t_nodes_s=None, towpoint_m=None, t_s=None,
     if drogue_m is not None:
         d = np.asarray(drogue_m, dtype=float)
         if d.ndim == 1:
-            rec.log("world/drogue", rr.Points3D([d], colors=[(250, 120, 0)], radii=[-7.0]), static=True)
+            rec.log("world/drogue", rr.Points3D([d], colors=[(255, 170, 0)], radii=[-7.0], labels=["drogue"]), static=True)
         else:
             if tow_t is None:
                 raise ValueError("drogue_m (N, 3) needs t_s")
