@@ -560,7 +560,8 @@ def cable_shape_figure(record):
     if d is None:
         return None
     fig, (axs, axt, axz) = plt.subplots(1, 3, figsize=(16.5, 5.6), gridspec_kw={"width_ratios": [1.1, 1.1, 0.9]})
-    flown_style = {"color": "C0", "lw": 1.6, "label": f"flown at t = {d['t_s']:.0f} s"}
+    verb = "replayed" if record.aircraft == "replay" else "flown"
+    flown_style = {"color": "C0", "lw": 1.6, "label": f"{verb} at t = {d['t_s']:.0f} s"}
     pred_style = {"color": "k", "lw": 1.0, "ls": "--", "label": d["label"]}
     has_pred = d["predicted"] is not None
     sides = [(d["side_flown"], flown_style)] + ([(d["side_predicted"], pred_style)] if has_pred else [])

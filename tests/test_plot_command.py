@@ -46,10 +46,17 @@ def test_plot_a_replay_record(tmp_path, capsys):
     tlog, npz = tmp_path / "orbit.tlog", tmp_path / "replay.npz"
     mavlink.write_tlog(orbit_record(duration_s=40.0, radius_m=300.0, speed_m_s=40.0), tlog, rate_hz=10.0)
     assert main(["replay", str(tlog), "--record", str(npz), "--length", "500", "--masses", "10", "--json"]) == 0
-    capsys.readouterr()
+    rep = json.loads(capsys.readouterr().out)
     res = plot_json(capsys, npz, "--out", tmp_path / "figs")
     check_files(res, BASE + CABLE)
-    assert res["aircraft"] == "replay" and res["cable"] and res["cable_prediction"] is None
+    assert res["aircraft"] == "replay" and res["cable"]
+    # the replay started on the fitted orbit's equilibrium: that is the shape drawn against it
+    assert rep["start"] == "equilibrium" and res["cable_prediction"]["kind"] == "equilibrium"
+    from flighttow import plots
+    from flighttow.flight.record import FlightRecord
+
+    side = plots.cable_shape_data(FlightRecord.load(npz))["side_predicted"]
+    assert side[0, 0] == pytest.approx(rep["start_equilibrium_drogue_radius_m"], rel=1e-9)
 
 
 def test_plot_a_station_keeping_record_defaults_to_its_folder(tmp_path, capsys):

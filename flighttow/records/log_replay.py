@@ -115,14 +115,17 @@ def _track_summary(r: LogReplay, geo, sel, local, lever, segments) -> dict:
 
 def _fitted_circle(local) -> dict:
     """The orbit a replayed track flew, as the record's ``commanded`` circle (empty when not orbiting):
-    the least-squares circle through the CG's horizontal positions at their mean altitude."""
+    the least-squares circle through the CG's horizontal positions at their mean altitude, and its
+    sense (``direction`` +1 counter-clockwise seen from above)."""
     if not local.orbiting or len(local.t_s) < 3:
         return {}
     from .track import fit_circle
 
     centre, radius, rms = fit_circle(local.cg_enu_m[:, :2])
+    d = local.cg_enu_m[:, :2] - centre
+    turn = np.sum(d[:-1, 0] * np.diff(d[:, 1]) - d[:-1, 1] * np.diff(d[:, 0]))  # > 0: counter-clockwise
     return {"radius_m": radius, "altitude_m": float(np.mean(local.cg_enu_m[:, 2])), "centre_enu_m": centre.tolist(),
-            "fit_rms_m": rms, "source": "circle fitted to the logged track"}
+            "direction": 1 if turn >= 0 else -1, "fit_rms_m": rms, "source": "circle fitted to the logged track"}
 
 
 def _telemetry(r: LogReplay, tlog, geo, local, record, result, records: dict) -> None:
@@ -188,6 +191,10 @@ def replay_log(r: LogReplay, *, progress=None, warn=None) -> LogReplayResult:
         record = replay_record(local, result, airspeed_m_s=None if geo.airspeed_m_s is None else sel.airspeed_m_s,
                                t_airspeed_s=sel.t_s, commanded=_fitted_circle(local),
                                meta={"start_unix_s": geo.t0_unix_s, "log": str(r.log)})
+        if result is not None and result.equilibrium is not None:
+            from ..flight.cable_shape import attach_cable_prediction
+
+            attach_cable_prediction(record, equilibrium=result.equilibrium, label="equilibrium of the fitted orbit")
         if r.record:
             record.save(r.record)
             records["record"] = {"path": str(r.record)}

@@ -37,7 +37,8 @@ from .track import LocalTrack, SmoothTrack, fit_circle, interp_angles
 
 @dataclass
 class ReplayResult:
-    """Time histories of a replay (``t_s`` since the log's first position sample)."""
+    """Time histories of a replay (``t_s`` since the log's first position sample); ``equilibrium``:
+    the ``CableEquilibrium`` of the fitted orbit it started from (None from a hanging start)."""
 
     t_s: np.ndarray
     towpoint_enu_m: np.ndarray
@@ -50,6 +51,7 @@ class ReplayResult:
     substep_s: float
     start: str
     info: dict = field(default_factory=dict)
+    equilibrium: object = None
 
     @property
     def tension_n(self) -> np.ndarray:
@@ -142,7 +144,7 @@ def replay_cable(local: LocalTrack, cable, drogue, *, step_s: float = 0.05, star
     v = spline.velocity(t)
     model = CableModel.from_specs(cable, drogue, wind_enu_m_s)
     info = {"start_requested": start}
-    pos, vel = None, None
+    pos, vel, eq = None, None, None
     if start in ("equilibrium", "auto"):
         r, w, _ = orbit_estimate(local.t_s, local.towpoint_enu_m)
         if start == "auto" and not orbiting_at_start(local, t, v, r, w):
@@ -197,7 +199,7 @@ def replay_cable(local: LocalTrack, cable, drogue, *, step_s: float = 0.05, star
     return ReplayResult(
         t_s=t, towpoint_enu_m=p, towpoint_vel_enu_m_s=v, drogue_enu_m=drg, force_enu_n=frc,
         t_nodes_s=np.array(t_nodes), nodes_enu_m=np.array(nodes), wall_s=time.perf_counter() - wall0,
-        substep_s=integ.substep_s, start=start, info=info)
+        substep_s=integ.substep_s, start=start, info=info, equilibrium=eq if start == "equilibrium" else None)
 
 
 def replay_record(local: LocalTrack, result: ReplayResult | None = None, *, airspeed_m_s=None,
