@@ -18,7 +18,7 @@ import importlib
 import json
 import sys
 
-COMMANDS = ("equilibrium", "tow", "trim", "optimize", "paper", "simulate", "replay", "campaign")
+COMMANDS = ("equilibrium", "tow", "trim", "optimize", "paper", "simulate", "replay", "plot", "campaign")
 
 
 def build_parser() -> argparse.ArgumentParser:

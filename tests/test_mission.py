@@ -38,7 +38,8 @@ def _new_rows(lines: list[str], ref_lines: list[str]) -> list[str]:
 def _close(a, b, path="") -> list[str]:
     """Differences between a new JSON value ``a`` and its reference ``b`` (numbers to REL relative;
     keys added since the reference are allowed: the contract is "add freely"; a reference NaN
-    may be null now: the JSON became strict; so are the warnings issue 11 added)."""
+    may be null now: the JSON became strict; so are the warnings issue 11 added, and figures
+    appended to ``files.plots``)."""
     if a is None and isinstance(b, float) and math.isnan(b):
         return []
     if path == ".records.tlog.records":
@@ -51,6 +52,8 @@ def _close(a, b, path="") -> list[str]:
             bad += _close(a[k], b[k], f"{path}.{k}")
         return bad
     if isinstance(a, list) and isinstance(b, list):
+        if path == ".files.plots" and len(a) > len(b):  # figures added since (cable_shape.png): the old ones first
+            a = a[:len(b)]
         if len(a) != len(b):
             return [f"{path}: lengths {len(a)} != {len(b)}"]
         return [d for i, (x, y) in enumerate(zip(a, b)) for d in _close(x, y, f"{path}[{i}]")]
@@ -86,7 +89,15 @@ def test_simulate_output_unchanged(name, tmp_path):
     lines = _new_rows([ln for ln in text.splitlines() if not ln.startswith(added)], ref_lines)
     assert len(lines) == len(ref_lines)
     for a, b in zip(lines, ref_lines):
-        assert a == b or (name == "light_kick" and _numbers_close(a, b)), f"\n{a}\n{b}"
+        assert a == b or (name == "light_kick" and _numbers_close(a, b)) or _more_plots(a, b), f"\n{a}\n{b}"
+
+
+def _more_plots(line_a: str, line_b: str) -> bool:
+    """The "written: ... and N plots" line with figures added since the reference (cable_shape.png)."""
+    pat = r"(.*written: .* and )(\d+)( plots.*)"
+    ma, mb = re.fullmatch(pat, line_a), re.fullmatch(pat, line_b)
+    return bool(ma and mb and ma.group(1) == mb.group(1) and ma.group(3) == mb.group(3)
+                and int(ma.group(2)) > int(mb.group(2)))
 
 
 def test_readme_python_example_runs(tmp_path, monkeypatch):
