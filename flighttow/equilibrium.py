@@ -115,6 +115,80 @@ def march_kernel(rho_d, z_d, omega, f_end, mass, ls, ea, diam, cda, g, law, cn0,
     return -1
 
 
+@njit(cache=True)
+def _half_drag(px, py, pz, tx, ty, tz, t, omega, ls, ea, diam, law, cn0, ct0, rho_tab, sound_tab, out, nxt):
+    """Half of the drag of the segment from (px, py, pz) along the tension (tx, ty, tz), |T| = t, in
+    the steady whirl (air velocity omega z x p at its midpoint, air at the midpoint's altitude);
+    ``nxt`` receives the segment's upper end."""
+    ux = tx / t
+    uy = ty / t
+    uz = tz / t
+    l = ls * (1.0 + t / ea)
+    nxt[0] = px + ux * l
+    nxt[1] = py + uy * l
+    nxt[2] = pz + uz * l
+    mx = 0.5 * (px + nxt[0])
+    my = 0.5 * (py + nxt[1])
+    rho, sound = air_at(0.5 * (pz + nxt[2]), rho_tab, sound_tab)
+    segment_force(-omega * my, omega * mx, 0.0, ux, uy, uz, rho, sound, diam, ls, law, cn0, ct0, out)
+    out[0] *= 0.5
+    out[1] *= 0.5
+    out[2] *= 0.5
+
+
+@njit(cache=True)
+def march_centred_kernel(rho_d, z_d, omega, f_end, mass, ls, ea, diam, cda, g, law, cn0, ct0, rho_tab, sound_tab, pos,
+                         tvec, pull):
+    """The march of Eqs. 33-36 with the centred lumping (module docstring); fills pos (n+1,3),
+    tvec (n,3) and ``pull`` (3,), the force the towpoint applies to the cable. Returns the index
+    of the first slack segment, or -1 (also when the per-node fixed point does not converge)."""
+    n = mass.size
+    half = np.zeros(3)
+    nxt = np.empty(3)
+    pos[0, 0] = rho_d
+    pos[0, 1] = 0.0
+    pos[0, 2] = z_d
+    w2 = omega * omega
+    bx = by = bz = 0.0  # T_{k-1} + m a + m g z - F_{k-1}/2 - other known forces
+    for k in range(n):
+        x, y, z = pos[k, 0], pos[k, 1], pos[k, 2]
+        m = mass[k]
+        bx += -m * w2 * x - half[0]
+        by += -m * w2 * y - half[1]
+        bz += m * g - half[2]
+        if k == 0:
+            rho, _ = air_at(z, rho_tab, sound_tab)
+            c = 0.5 * rho * cda * abs(omega) * math.hypot(x, y)
+            bx -= -c * (-omega * y) + f_end[0]
+            by -= -c * (omega * x) + f_end[1]
+            bz -= f_end[2]
+        tx, ty, tz = bx, by, bz
+        ok = False
+        for _ in range(200):
+            t = math.sqrt(tx * tx + ty * ty + tz * tz)
+            if not t > 0.0:
+                return k
+            _half_drag(x, y, z, tx, ty, tz, t, omega, ls, ea, diam, law, cn0, ct0, rho_tab, sound_tab, half, nxt)
+            ax, ay, az = bx - half[0], by - half[1], bz - half[2]
+            d = abs(ax - tx) + abs(ay - ty) + abs(az - tz)
+            tx, ty, tz = ax, ay, az
+            if d <= 1e-13 * t:
+                ok = True
+                break
+        t = math.sqrt(tx * tx + ty * ty + tz * tz)
+        if not ok or not t > 0.0:
+            return k
+        _half_drag(x, y, z, tx, ty, tz, t, omega, ls, ea, diam, law, cn0, ct0, rho_tab, sound_tab, half, nxt)
+        tvec[k, 0], tvec[k, 1], tvec[k, 2] = tx, ty, tz
+        pos[k + 1, 0], pos[k + 1, 1], pos[k + 1, 2] = nxt[0], nxt[1], nxt[2]
+        bx, by, bz = tx, ty, tz
+    mh = 0.5 * mass[n - 1]
+    pull[0] = bx - mh * w2 * pos[n, 0] - half[0]
+    pull[1] = by - mh * w2 * pos[n, 1] - half[1]
+    pull[2] = bz + mh * g - half[2]
+    return -1
+
+
 @dataclass(frozen=True)
 class CableEquilibrium:
     """A quasi-stationary cable state in the rotating frame (x to the aircraft, y along its velocity, z up)."""
@@ -128,10 +202,22 @@ class CableEquilibrium:
     tensions_n: np.ndarray  # (n,)
     residual: float
     model: CableModel
+    pull_rot_n: np.ndarray | None = None  # (3,) the towpoint's pull on the cable (centred lumping)
+
+    @property
+    def lumping(self) -> str:
+        """The cable model's lumping ("paper" or "centred")."""
+        return self.model.lumping
 
     @property
     def tension_rot_n(self) -> np.ndarray:
-        """T^(n): the top segment's tension vector, from the last mass towards the aircraft."""
+        """T^(n): the force the aircraft applies to the cable (towards the aircraft).
+
+        Paper lumping: the top segment's tension vector. Centred: that plus the top
+        half-segment's weight, drag and centripetal inertia, which the towpoint carries.
+        """
+        if self.pull_rot_n is not None:
+            return self.pull_rot_n
         return self.tension_vectors_rot_n[-1]
 
     @property
@@ -152,13 +238,15 @@ class CableEquilibrium:
 
     @property
     def top_tension_n(self) -> float:
-        """Tension at the aircraft."""
+        """Tension at the aircraft (the magnitude of ``tension_rot_n``)."""
+        if self.pull_rot_n is not None:
+            return float(np.linalg.norm(self.pull_rot_n))
         return float(self.tensions_n[-1])
 
     @property
     def max_tension_n(self) -> float:
-        """Largest segment tension."""
-        return float(self.tensions_n.max())
+        """Largest segment tension (or the pull at the towpoint, if larger)."""
+        return max(float(self.tensions_n.max()), self.top_tension_n)
 
     @property
     def drogue_speed_m_s(self) -> float:
@@ -234,6 +322,7 @@ class CableEquilibrium:
             "max_tension_n": self.max_tension_n,
             "tension_rot_n": self.tension_rot_n.tolist(),
             "residual": self.residual,
+            "lumping": self.lumping,
             "max_strain": self.max_tension_n / self.model.cable.ea_n,
             "warnings": self.warnings(),
         }
@@ -242,19 +331,33 @@ class CableEquilibrium:
 def march(model: CableModel, drogue_radius_m: float, omega_rad_s: float, drogue_altitude_m: float = 0.0, drogue_force_n=(0.0, 0.0, 0.0)):
     """One inverse march (Eqs. 33-36) from the drogue at (rho_d, 0, z_d), rotating-frame axes.
 
-    ``drogue_force_n`` is an extra force on the drogue (default none).
+    ``drogue_force_n`` is an extra force on the drogue (default none). The model's lumping
+    chooses the march (``march_kernel`` or ``march_centred_kernel``).
 
-    Returns (positions (n+1,3) with the towpoint last, tension vectors (n,3), slack index or -1).
+    Returns (positions (n+1,3) with the towpoint last, tension vectors (n,3), slack index or -1);
+    ``march_pull`` also returns the towpoint's pull on the cable.
     """
+    pos, tvec, slack, _ = march_pull(model, drogue_radius_m, omega_rad_s, drogue_altitude_m, drogue_force_n)
+    return pos, tvec, slack
+
+
+def march_pull(model: CableModel, drogue_radius_m: float, omega_rad_s: float, drogue_altitude_m: float = 0.0,
+               drogue_force_n=(0.0, 0.0, 0.0)):
+    """``march`` and the force (3,) the towpoint applies to the cable (T^(n) for the paper's lumping)."""
     n = model.n
     pos = np.empty((n + 1, 3))
     tvec = np.empty((n, 3))
-    mass, ls, ea, diam, cda, g, _ground, law, cn0, ct0, rho_tab, sound_tab = model.params()
-    slack = march_kernel(
-        float(drogue_radius_m), float(drogue_altitude_m), float(omega_rad_s),
-        np.asarray(drogue_force_n, dtype=float).reshape(3), mass, ls, ea, diam, cda, g, law, cn0, ct0, rho_tab, sound_tab, pos, tvec,
-    )
-    return pos, tvec, int(slack)
+    mass, ls, ea, diam, cda, g, _ground, law, cn0, ct0, rho_tab, sound_tab, lump = model.params()
+    args = (float(drogue_radius_m), float(drogue_altitude_m), float(omega_rad_s),
+            np.asarray(drogue_force_n, dtype=float).reshape(3), mass, ls, ea, diam, cda, g, law, cn0, ct0, rho_tab,
+            sound_tab, pos, tvec)
+    if lump == 1:
+        pull = np.zeros(3)
+        slack = march_centred_kernel(*args, pull)
+    else:
+        slack = march_kernel(*args)
+        pull = tvec[-1].copy()
+    return pos, tvec, int(slack), pull
 
 
 def residual_of(model: CableModel, pos: np.ndarray, towpoint: np.ndarray, omega_rad_s: float) -> float:
@@ -323,11 +426,12 @@ def solve_equilibrium(
         rho_d = brentq(radius_error, *bracket, xtol=xtol_m, rtol=4 * np.finfo(float).eps, maxiter=200)
     except (ValueError, RuntimeError) as exc:
         raise SolverError(f"shooting on the drogue radius did not converge: {exc}") from None
-    pos, tvec, _ = march(model, rho_d, w, zd)
+    pos, tvec, _, pull = march_pull(model, rho_d, w, zd)
     psi = math.atan2(pos[-1, 1], pos[-1, 0])
     rot = rotation_z(-psi)
     pos = pos @ rot.T
     tvec = tvec @ rot.T
+    pull = pull @ rot.T
     tow = pos[-1].copy()
     tow[1] = 0.0  # exactly on the x axis (round-off of the rotation)
     nodes = pos[:-1]
@@ -342,4 +446,5 @@ def solve_equilibrium(
         tensions_n=np.linalg.norm(tvec, axis=1),
         residual=res,
         model=model,
+        pull_rot_n=pull if model.lumping == "centred" else None,
     )

@@ -202,7 +202,7 @@ _STATUS = {
 @njit(cache=True)
 def _period_kernel(
     pos, vel, tow_p, tow_v, nsub, h, wind, z_ref, shear, z_ground,
-    mass, ls, ea, diam, cda, g, ground_z, law, cn0, ct0, rho_tab, sound_tab,
+    mass, ls, ea, diam, cda, g, ground_z, law, cn0, ct0, rho_tab, sound_tab, lump,
     tension_limit, check_slack, record, rec_pos, rec_vel,
 ):
     """Advance pos/vel (n,3) over len(tow_p) - 1 caller steps; returns (status, step index).
@@ -221,7 +221,7 @@ def _period_kernel(
     for k in range(steps):
         status = advance_kernel(
             pos, vel, nsub, h, tow_p[k], tow_v[k], tow_p[k + 1], tow_v[k + 1], wind, z_ref, shear, z_ground,
-            mass, ls, ea, diam, cda, g, ground_z, law, cn0, ct0, rho_tab, sound_tab, tension_limit, force, tension,
+            mass, ls, ea, diam, cda, g, ground_z, law, cn0, ct0, rho_tab, sound_tab, lump, tension_limit, force, tension,
         )
         if status == 4 and not check_slack:
             status = 0

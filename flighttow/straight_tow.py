@@ -106,7 +106,7 @@ def straight_march(model: CableModel, speed_m_s: float, drogue_altitude_m: float
     n = model.n
     pos = np.empty((n + 1, 3))
     tvec = np.empty((n, 3))
-    mass, ls, ea, diam, cda, g, _ground, law, cn0, ct0, rho_tab, sound_tab = model.params()
+    mass, ls, ea, diam, cda, g, _ground, law, cn0, ct0, rho_tab, sound_tab, _lump = model.params()
     slack = straight_march_kernel(float(drogue_altitude_m), float(speed_m_s), mass, ls, ea, diam, cda, g, law, cn0, ct0,
                                   rho_tab, sound_tab, pos, tvec)
     return pos, tvec, int(slack)

@@ -36,7 +36,7 @@ import numpy as np
 from numba import njit
 
 from ..errors import SimulationError
-from .model import CableModel, air_relative_velocity, cable_forces
+from .model import CableModel, air_relative_velocity, cable_forces, wind_at
 
 
 @njit(cache=True)
@@ -52,29 +52,71 @@ def _hermite(s, dt, p0, v0, p1, v1, out):
 
 
 @njit(cache=True)
+def hermite_rates(s, dt, p0, v0, p1, v1, vel, acc):
+    """Velocity and acceleration (3,) on the cubic Hermite curve of ``_hermite`` at s = t / dt."""
+    d00 = 6.0 * s * s - 6.0 * s
+    d10 = 3.0 * s * s - 4.0 * s + 1.0
+    d11 = 3.0 * s * s - 2.0 * s
+    a00 = 12.0 * s - 6.0
+    a10 = 6.0 * s - 4.0
+    a11 = 6.0 * s - 2.0
+    for i in range(3):
+        vel[i] = (d00 * (p0[i] - p1[i])) / dt + d10 * v0[i] + d11 * v1[i]
+        acc[i] = (a00 * (p0[i] - p1[i]) / dt + a10 * v0[i] + a11 * v1[i]) / dt
+
+
+@njit(cache=True)
+def towpoint_pull(pos, tow, tension, tow_aero, tow_acc, mass, g, lump, out):
+    """Force (3,) the cable exerts on the towpoint, added into ``out``.
+
+    Paper lumping: -T_top u_top. Centred: also the top half-segment's drag (``tow_aero``), its
+    weight and minus its inertia (mass m_top / 2 moving with the towpoint).
+    """
+    n = pos.shape[0]
+    dx = tow[0] - pos[n - 1, 0]
+    dy = tow[1] - pos[n - 1, 1]
+    dz = tow[2] - pos[n - 1, 2]
+    l = math.sqrt(dx * dx + dy * dy + dz * dz)
+    t = tension[n - 1]
+    out[0] -= t * dx / l
+    out[1] -= t * dy / l
+    out[2] -= t * dz / l
+    if lump == 1:
+        mh = 0.5 * mass[n - 1]
+        out[0] += tow_aero[0] - mh * tow_acc[0]
+        out[1] += tow_aero[1] - mh * tow_acc[1]
+        out[2] += tow_aero[2] - mh * (tow_acc[2] + g)
+
+
+@njit(cache=True)
 def advance_kernel(
     pos, vel, nsub, h, p0, v0, p1, v1, wind, z_ref, shear, z_ground,
-    mass, ls, ea, diam, cda, g, ground_z, law, cn0, ct0, rho_tab, sound_tab, tension_limit, force_mean, tension,
+    mass, ls, ea, diam, cda, g, ground_z, law, cn0, ct0, rho_tab, sound_tab, lump, tension_limit, force_mean, tension,
 ):
-    """Advance pos/vel (n,3) by nsub substeps of h; returns a status code.
+    """Advance pos/vel (n,3) by nsub substeps of h; returns a status code (``check_state``).
 
-    0 ok, 1 non-finite state, 2 tension above the limit, 3 node far from the towpoint,
-    4 more than half the segments slack. ``force_mean`` (3,) receives the mean force on the
-    towpoint; ``tension`` (n,) the tensions at the last substep.
+    ``force_mean`` (3,) receives the mean force on the towpoint; ``tension`` (n,) the tensions
+    at the last substep.
     """
     n = pos.shape[0]
     acc = np.empty((n, 3))
     vair = np.empty((n, 3))
     tow = np.empty(3)
+    tow_v = np.empty(3)
+    tow_a = np.empty(3)
+    tow_vair = np.empty(3)
+    tow_aero = np.empty(3)
     dt = nsub * h
-    fsx = 0.0
-    fsy = 0.0
-    fsz = 0.0
-    total_len = ls * n
+    fsum = np.zeros(3)
     for i in range(nsub):
         _hermite(i * h / dt, dt, p0, v0, p1, v1, tow)
+        hermite_rates(i * h / dt, dt, p0, v0, p1, v1, tow_v, tow_a)
         air_relative_velocity(pos, vel, wind, z_ref, shear, z_ground, vair)
-        cable_forces(pos, vair, tow, mass, ls, ea, diam, cda, g, ground_z, law, cn0, ct0, rho_tab, sound_tab, acc, tension)
+        sw = wind_at(tow[2], wind, z_ref, shear, z_ground)
+        for c in range(3):
+            tow_vair[c] = tow_v[c] - sw * wind[c]
+        cable_forces(pos, vair, tow, tow_vair, mass, ls, ea, diam, cda, g, ground_z, law, cn0, ct0, rho_tab, sound_tab,
+                     lump, acc, tension, tow_aero)
         for k in range(n):
             im = h / mass[k]
             vel[k, 0] += acc[k, 0] * im
@@ -83,17 +125,18 @@ def advance_kernel(
             pos[k, 0] += h * vel[k, 0]
             pos[k, 1] += h * vel[k, 1]
             pos[k, 2] += h * vel[k, 2]
-        dx = tow[0] - pos[n - 1, 0]
-        dy = tow[1] - pos[n - 1, 1]
-        dz = tow[2] - pos[n - 1, 2]
-        l = math.sqrt(dx * dx + dy * dy + dz * dz)
-        t = tension[n - 1]
-        fsx -= t * dx / l
-        fsy -= t * dy / l
-        fsz -= t * dz / l
-    force_mean[0] = fsx / nsub
-    force_mean[1] = fsy / nsub
-    force_mean[2] = fsz / nsub
+        towpoint_pull(pos, tow, tension, tow_aero, tow_a, mass, g, lump, fsum)
+    force_mean[0] = fsum[0] / nsub
+    force_mean[1] = fsum[1] / nsub
+    force_mean[2] = fsum[2] / nsub
+    return check_state(pos, vel, tension, p1, ls * n, tension_limit)
+
+
+@njit(cache=True)
+def check_state(pos, vel, tension, tow, total_len, tension_limit):
+    """Status of a cable state: 0 ok, 1 non-finite state, 2 tension above the limit, 3 node far
+    from the towpoint, 4 more than half the segments slack."""
+    n = pos.shape[0]
     slack = 0
     tmax = 0.0
     for k in range(n):
@@ -105,11 +148,11 @@ def advance_kernel(
         for c in range(3):
             if not math.isfinite(pos[k, c]) or not math.isfinite(vel[k, c]):
                 return 1
-    if tmax > tension_limit:
+    if not tmax <= tension_limit:
         return 2
-    dx = pos[0, 0] - p1[0]
-    dy = pos[0, 1] - p1[1]
-    dz = pos[0, 2] - p1[2]
+    dx = pos[0, 0] - tow[0]
+    dy = pos[0, 1] - tow[1]
+    dz = pos[0, 2] - tow[2]
     if math.sqrt(dx * dx + dy * dy + dz * dz) > 3.0 * total_len:
         return 3
     if 2 * slack > n and n >= 4:
@@ -131,6 +174,9 @@ class CableIntegrator:
     Attributes: ``pos``, ``vel`` (n,3) ENU, ``t`` (s), ``tensions_n`` (n,), ``top_force_n``
     (3,) the mean force on the towpoint over the last step, ``substep_s``.
     """
+
+    integrator = "explicit"
+    reduced_steps = 0  # the explicit substep is fixed by the axial limit, never reduced
 
     def __init__(
         self,
@@ -185,3 +231,7 @@ class CableIntegrator:
     def drogue_enu_m(self) -> np.ndarray:
         """Position of the drogue (node 0)."""
         return self.pos[0].copy()
+
+    def report(self) -> dict:
+        """JSON-ready step statistics (the implicit integrator's keys)."""
+        return {"integrator": "explicit", "step_s": self.substep_s, "step_reduced": False}

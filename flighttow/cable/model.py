@@ -53,6 +53,15 @@ GROUND_OMEGA_RAD_S = 30.0
 """Natural frequency of a node resting on the ground spring (well below the axial limit)."""
 GROUND_FRICTION = 0.5
 """Coulomb friction coefficient of nodes on the ground."""
+LUMPINGS = {"paper": 0, "centred": 1}
+"""Mass and drag lumpings (module docstring): the kernels take the integer code."""
+
+
+def check_lumping(lumping: str) -> str:
+    """``lumping`` if it names a lumping, else a ValueError naming the option and its choices."""
+    if lumping not in LUMPINGS:
+        raise ValueError(f"--lumping {lumping!r}: must be one of {', '.join(LUMPINGS)}")
+    return lumping
 
 
 def state_names(n: int) -> list[str]:
@@ -98,6 +107,7 @@ class CableModel:
     cn_const: float = 0.0
     ct_const: float = 0.0
     rho_const_kg_m3: float = math.nan
+    lumping: str = "paper"
 
     @classmethod
     def from_specs(
@@ -114,6 +124,7 @@ class CableModel:
         cn_const: float = 1.2,
         ct_const: float = 0.0,
         rho_const_kg_m3: float | None = None,
+        lumping: str = "paper",
     ) -> "CableModel":
         """Model of ``cable`` with ``drogue`` at node 0.
 
@@ -123,11 +134,17 @@ class CableModel:
         ``aero=False`` removes every aerodynamic force (cable and drogue), for closed-form checks.
         ``drag_law="constant"`` replaces Eqs. 18-21 by constant normal/tangential coefficients
         (``cn_const``, ``ct_const``, no lift) and, with ``rho_const_kg_m3``, a uniform air
-        density: the aerodynamics MoorDyn can express, for the cross-check.
+        density: the aerodynamics MoorDyn can express, for the cross-check. ``lumping`` is
+        ``"paper"`` (full segment masses, drag of the segment below at the node's velocity) or
+        ``"centred"`` (half segments at the ends, each segment's drag shared by its two nodes;
+        see the module docstring).
         """
         if drag_law not in DRAG_LAWS:
             raise ValueError(f"drag_law = {drag_law!r} must be one of {', '.join(DRAG_LAWS)}")
+        check_lumping(lumping)
         m = np.full(cable.n_masses, cable.mass_per_length_kg_m * cable.segment_length_m)
+        if lumping == "centred":
+            m[0] *= 0.5
         m[0] += drogue.mass_kg
         wind = np.asarray(wind_enu_m_s, dtype=float).reshape(3)
         if not np.all(np.isfinite(wind)):
@@ -145,12 +162,20 @@ class CableModel:
             cn_const=float(cn_const),
             ct_const=float(ct_const),
             rho_const_kg_m3=math.nan if rho_const_kg_m3 is None else float(rho_const_kg_m3),
+            lumping=lumping,
         )
 
     @property
     def n(self) -> int:
         """Number of lumped masses."""
         return self.cable.n_masses
+
+    @property
+    def towpoint_mass_kg(self) -> float:
+        """Cable mass carried by the towpoint: half the top segment (centred), none (paper)."""
+        if self.lumping == "centred":
+            return 0.5 * self.cable.mass_per_length_kg_m * self.cable.segment_length_m
+        return 0.0
 
     def params(self) -> tuple:
         """Arguments of the numba kernels, in order (see ``cable_forces``).
@@ -172,6 +197,7 @@ class CableModel:
             self.ct_const,
             RHO_TABLE if math.isnan(self.rho_const_kg_m3) else np.full(2, self.rho_const_kg_m3),
             SOUND_TABLE if math.isnan(self.rho_const_kg_m3) else np.full(2, 340.0),
+            LUMPINGS[self.lumping],
         )
 
     def wind_params(self) -> tuple:
@@ -181,12 +207,23 @@ class CableModel:
 
 
 @njit(cache=True)
-def cable_forces(pos, vair, tow, mass, ls, ea, diam, cda, g, ground_z, law, cn0, ct0, rho_tab, sound_tab, force, tension):
+def cable_forces(pos, vair, tow, tow_vair, mass, ls, ea, diam, cda, g, ground_z, law, cn0, ct0, rho_tab, sound_tab, lump,
+                 force, tension, tow_aero):
     """Total force on every node (n,3) and tension of every segment (n,), in place.
 
     pos (n,3): node positions; vair (n,3): node velocities relative to the air; tow (3,):
-    towpoint position. Returns nothing; ``force`` and ``tension`` are overwritten.
+    towpoint position; tow_vair (3,) its velocity relative to the air (used by the centred
+    lumping only); ``lump`` 0 paper, 1 centred. Returns nothing; ``force``, ``tension`` and
+    ``tow_aero`` (3,), the aerodynamic force the cable puts on the towpoint (half the top
+    segment's drag with the centred lumping, zero with the paper's), are overwritten.
     """
+    if lump == 1:
+        cable_forces_centred(pos, vair, tow, tow_vair, mass, ls, ea, diam, cda, g, ground_z, law, cn0, ct0,
+                             rho_tab, sound_tab, force, tension, tow_aero)
+        return
+    tow_aero[0] = 0.0
+    tow_aero[1] = 0.0
+    tow_aero[2] = 0.0
     n = pos.shape[0]
     k_ax = ea / ls
     tmp = np.empty(3)
@@ -251,6 +288,81 @@ def cable_forces(pos, vair, tow, mass, ls, ea, diam, cda, g, ground_z, law, cn0,
 
 
 @njit(cache=True, inline="always")
+def ground_force(k, pos, vair, mass, ground_z, force):
+    """Add the ground's spring-damper normal force and Coulomb friction on node k (if below ground)."""
+    pen = ground_z - pos[k, 2]
+    if pen > 0.0:
+        kg = mass[k] * GROUND_OMEGA_RAD_S * GROUND_OMEGA_RAD_S
+        cg = 2.0 * mass[k] * GROUND_OMEGA_RAD_S
+        fn = kg * pen - cg * vair[k, 2]
+        if fn > 0.0:
+            force[k, 2] += fn
+            vh = math.sqrt(vair[k, 0] * vair[k, 0] + vair[k, 1] * vair[k, 1])
+            mu = GROUND_FRICTION * fn / max(vh, 0.05)
+            force[k, 0] -= mu * vair[k, 0]
+            force[k, 1] -= mu * vair[k, 1]
+
+
+@njit(cache=True)
+def cable_forces_centred(pos, vair, tow, tow_vair, mass, ls, ea, diam, cda, g, ground_z, law, cn0, ct0, rho_tab,
+                         sound_tab, force, tension, tow_aero):
+    """``cable_forces`` with the centred lumping: segment k's drag, evaluated with its chord and
+    the mean air-relative velocity and the air of its two end nodes, goes half to each end
+    (the top segment's upper half to ``tow_aero``); the masses are already halved at the ends."""
+    n = pos.shape[0]
+    k_ax = ea / ls
+    tmp = np.empty(3)
+    for k in range(n):
+        force[k, 0] = 0.0
+        force[k, 1] = 0.0
+        force[k, 2] = -mass[k] * g
+    for k in range(n):
+        if k + 1 < n:
+            qx, qy, qz = pos[k + 1, 0], pos[k + 1, 1], pos[k + 1, 2]
+            wx, wy, wz = vair[k + 1, 0], vair[k + 1, 1], vair[k + 1, 2]
+        else:
+            qx, qy, qz = tow[0], tow[1], tow[2]
+            wx, wy, wz = tow_vair[0], tow_vair[1], tow_vair[2]
+        dx = qx - pos[k, 0]
+        dy = qy - pos[k, 1]
+        dz = qz - pos[k, 2]
+        l = math.sqrt(dx * dx + dy * dy + dz * dz)
+        ux = dx / l
+        uy = dy / l
+        uz = dz / l
+        t = k_ax * (l - ls)
+        if t < 0.0:
+            t = 0.0
+        tension[k] = t
+        rho, sound = air_at(0.5 * (pos[k, 2] + qz), rho_tab, sound_tab)
+        segment_force(0.5 * (vair[k, 0] + wx), 0.5 * (vair[k, 1] + wy), 0.5 * (vair[k, 2] + wz),
+                      ux, uy, uz, rho, sound, diam, ls, law, cn0, ct0, tmp)
+        fx = t * ux + 0.5 * tmp[0]
+        fy = t * uy + 0.5 * tmp[1]
+        fz = t * uz + 0.5 * tmp[2]
+        force[k, 0] += fx
+        force[k, 1] += fy
+        force[k, 2] += fz
+        if k + 1 < n:
+            force[k + 1, 0] += 0.5 * tmp[0] - t * ux
+            force[k + 1, 1] += 0.5 * tmp[1] - t * uy
+            force[k + 1, 2] += 0.5 * tmp[2] - t * uz
+        else:
+            tow_aero[0] = 0.5 * tmp[0]
+            tow_aero[1] = 0.5 * tmp[1]
+            tow_aero[2] = 0.5 * tmp[2]
+    rho, _ = air_at(pos[0, 2], rho_tab, sound_tab)
+    v = math.sqrt(vair[0, 0] ** 2 + vair[0, 1] ** 2 + vair[0, 2] ** 2)
+    c = 0.5 * rho * cda * v
+    force[0, 0] -= c * vair[0, 0]
+    force[0, 1] -= c * vair[0, 1]
+    force[0, 2] -= c * vair[0, 2]
+    if ground_z == ground_z:  # not NaN: ground contact on
+        for k in range(n):
+            ground_force(k, pos, vair, mass, ground_z, force)
+
+
+@njit(cache=True, inline="always")
 def wind_at(z, wind, z_ref, shear, z_ground):
     """Wind vector scale factor at altitude z: 1 (uniform) or ((z - z_g) / z_ref)^shear."""
     if shear == 0.0:
@@ -272,12 +384,17 @@ def air_relative_velocity(pos, vel, wind, z_ref, shear, z_ground, vair):
 
 
 @njit(cache=True)
-def rhs_inertial_kernel(pos, vel, tow, wind, z_ref, shear, z_ground, mass, ls, ea, diam, cda, g, ground_z, law, cn0, ct0, rho_tab, sound_tab, acc, tension):
-    """Accelerations (n,3) in the inertial frame with the towpoint at ``tow`` and a wind."""
+def rhs_inertial_kernel(pos, vel, tow, wind, z_ref, shear, z_ground, mass, ls, ea, diam, cda, g, ground_z, law, cn0, ct0, rho_tab, sound_tab, lump, acc, tension, tow_vel):
+    """Accelerations (n,3) in the inertial frame with the towpoint at ``tow`` (velocity ``tow_vel``) and a wind."""
     n = pos.shape[0]
     vair = np.empty((n, 3))
     air_relative_velocity(pos, vel, wind, z_ref, shear, z_ground, vair)
-    cable_forces(pos, vair, tow, mass, ls, ea, diam, cda, g, ground_z, law, cn0, ct0, rho_tab, sound_tab, acc, tension)
+    s = wind_at(tow[2], wind, z_ref, shear, z_ground)
+    tow_vair = np.empty(3)
+    tow_aero = np.empty(3)
+    for i in range(3):
+        tow_vair[i] = tow_vel[i] - s * wind[i]
+    cable_forces(pos, vair, tow, tow_vair, mass, ls, ea, diam, cda, g, ground_z, law, cn0, ct0, rho_tab, sound_tab, lump, acc, tension, tow_aero)
     for k in range(n):
         im = 1.0 / mass[k]
         acc[k, 0] *= im
@@ -286,15 +403,20 @@ def rhs_inertial_kernel(pos, vel, tow, wind, z_ref, shear, z_ground, mass, ls, e
 
 
 @njit(cache=True)
-def rhs_rotating_kernel(pos, vel, tow, omega, mass, ls, ea, diam, cda, g, ground_z, law, cn0, ct0, rho_tab, sound_tab, acc, tension):
-    """Relative accelerations (n,3) in the frame rotating at omega about z (air at rest)."""
+def rhs_rotating_kernel(pos, vel, tow, omega, mass, ls, ea, diam, cda, g, ground_z, law, cn0, ct0, rho_tab, sound_tab, lump, acc, tension):
+    """Relative accelerations (n,3) in the frame rotating at omega about z (air at rest, towpoint fixed)."""
     n = pos.shape[0]
     vair = np.empty((n, 3))
     for k in range(n):
         vair[k, 0] = vel[k, 0] - omega * pos[k, 1]
         vair[k, 1] = vel[k, 1] + omega * pos[k, 0]
         vair[k, 2] = vel[k, 2]
-    cable_forces(pos, vair, tow, mass, ls, ea, diam, cda, g, ground_z, law, cn0, ct0, rho_tab, sound_tab, acc, tension)
+    tow_vair = np.empty(3)
+    tow_vair[0] = -omega * tow[1]
+    tow_vair[1] = omega * tow[0]
+    tow_vair[2] = 0.0
+    tow_aero = np.empty(3)
+    cable_forces(pos, vair, tow, tow_vair, mass, ls, ea, diam, cda, g, ground_z, law, cn0, ct0, rho_tab, sound_tab, lump, acc, tension, tow_aero)
     w2 = omega * omega
     for k in range(n):
         im = 1.0 / mass[k]
@@ -313,13 +435,17 @@ def rhs_rotating(model: CableModel, x: np.ndarray, omega_rad_s: float, towpoint_
     return np.concatenate([vel.ravel(), acc.ravel()])
 
 
-def rhs_inertial(model: CableModel, x: np.ndarray, towpoint_enu_m) -> np.ndarray:
-    """dx/dt (6n,) of the cable in the inertial ENU frame with the towpoint at ``towpoint_enu_m``."""
+def rhs_inertial(model: CableModel, x: np.ndarray, towpoint_enu_m, towpoint_vel_enu_m_s=(0.0, 0.0, 0.0)) -> np.ndarray:
+    """dx/dt (6n,) of the cable in the inertial ENU frame with the towpoint at ``towpoint_enu_m``.
+
+    The towpoint's velocity enters the centred lumping's top-segment drag only.
+    """
     pos = np.ascontiguousarray(positions(x))
     vel = np.ascontiguousarray(velocities(x))
     acc = np.empty_like(pos)
     ten = np.empty(pos.shape[0])
-    rhs_inertial_kernel(pos, vel, np.asarray(towpoint_enu_m, float), *model.wind_params(), *model.params(), acc, ten)
+    rhs_inertial_kernel(pos, vel, np.asarray(towpoint_enu_m, float), *model.wind_params(), *model.params(), acc, ten,
+                        np.asarray(towpoint_vel_enu_m_s, float))
     return np.concatenate([vel.ravel(), acc.ravel()])
 
 

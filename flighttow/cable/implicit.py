@@ -1,0 +1,560 @@
+"""Large-step, linearly implicit integration of the inertial-frame cable (a Rosenbrock-W method).
+
+Equations
+---------
+The cable of ``flighttow.cable.model`` (either lumping), y = (p, v) per node, dy/dt = f(t, y) with
+f = (v, F(p, v - w(z), p_tow(t)) / m). One step of size h is ROS2 (Verwer, Spee, Blom and
+Hundsdorfer 1999, gamma = 1 + 1/sqrt 2: second order for any matrix W, L-stable):
+
+    W k1 = f(t_n, y_n) + gamma h f_t,                     W = I - gamma h J,
+    W k2 = f(t_n + h, y_n + h k1) - 2 k1 - gamma h f_t,
+    y_{n+1} = y_n + h (3 k1 + k2) / 2,      error estimate e = h (k1 + k2) / 2,
+
+(the non-autonomous form follows from appending t' = 1). J is the analytic Jacobian of the cable
+forces: the tension springs, dT/dp = (EA / L_s) u u^T + (T / l)(I - u u^T) per taut segment (zero
+when slack); the aerodynamic forces with respect to the node velocities,
+dF/dv = -k [C_f (|v| I + v v^T / |v|) + C_n (|v_n| P + v_n v_n^T / |v_n|)], P = I - u u^T,
+k = rho d L_s / 2, with the coefficients frozen (their Mach dependence and the dependence of the
+drag on the segment's orientation are left out: a W-method keeps its order with any J, so only
+stability needs the stiff parts, which are the axial springs and the drag); the drogue's sphere
+drag; the ground spring, damper and (linearised) friction. f_t is the top node's force rate from
+the moving towpoint, K_top v_tow / m. With kp, kv the position and velocity parts of a stage,
+the 6n x 6n stage system reduces to the 3n x 3n block-tridiagonal system
+
+    (M - gamma h C - gamma^2 h^2 K) kv = M rv + gamma h K rp,    kp = rp + gamma h kv,
+
+(K = dF/dp, C = dF/dv, both block tridiagonal and symmetric), factored once per step by the block
+Thomas algorithm (3 x 3 blocks, O(n)) and solved twice. Segment lengths L_s,k and node masses are
+per segment and per node, so a winch's short top segment needs no special case.
+
+Step control: the caller's step (the flight's control step) is taken whole when the error
+estimate, max over nodes of |e_p| / (tol_p L_s,k) and |e_v| / tol_v, is at most one, the state is
+finite and the divergence checks of ``integrate.check_state`` pass; otherwise it is split into
+2, 4, ... 2^10 substeps (the towpoint on the same cubic Hermite curve as the explicit integrator).
+``substeps`` reports the split of the last step and ``reduced_steps`` how many caller steps were
+split. The force returned is the mean over the substeps of the end-point (trapezoid) average of
+the force on the towpoint.
+
+Tests: tests/test_implicit.py (forces equal ``cable_forces`` for both lumpings, the analytic
+Jacobian against central differences, the block solver against a dense solve, second-order
+convergence, a 600 s tow against the explicit integrator, slack and ground runs).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from ..errors import SimulationError
+from .aero import air_at, crossflow_cn, segment_force, skin_friction_cf
+from .integrate import _STATUS, _hermite, check_state, hermite_rates, towpoint_pull
+from .model import GROUND_FRICTION, GROUND_OMEGA_RAD_S, CableModel, air_relative_velocity, wind_at
+
+GAMMA = 1.0 + 1.0 / math.sqrt(2.0)
+MAX_HALVINGS = 10
+
+
+@njit(cache=True, inline="always")
+def _drag_jac(vx, vy, vz, ux, uy, uz, rho, sound, diam, length, law, cn0, ct0, out):
+    """The Jacobian dF/dv (3,3, symmetric) of ``aero.segment_force`` with the coefficients frozen."""
+    vp = vx * ux + vy * uy + vz * uz
+    nx, ny, nz = vx - vp * ux, vy - vp * uy, vz - vp * uz
+    vn = math.sqrt(nx * nx + ny * ny + nz * nz)
+    vm = math.sqrt(vx * vx + vy * vy + vz * vz)
+    k = 0.5 * rho * diam * length
+    if law == 1:
+        b, a, ct = k * cn0, 0.0, 2.0 * k * ct0 * abs(vp)
+    else:
+        a = k * skin_friction_cf(abs(vp) / sound)
+        b = k * crossflow_cn(vn / sound)
+        ct = 0.0
+    bn = b * vn
+    bi = b / vn if vn > 0.0 else 0.0
+    am = a * vm
+    ai = a / vm if vm > 0.0 else 0.0
+    w = ct - bn  # coefficient of u u^T
+    out[0, 0] = -(bn + am + w * ux * ux + bi * nx * nx + ai * vx * vx)
+    out[1, 1] = -(bn + am + w * uy * uy + bi * ny * ny + ai * vy * vy)
+    out[2, 2] = -(bn + am + w * uz * uz + bi * nz * nz + ai * vz * vz)
+    out[0, 1] = out[1, 0] = -(w * ux * uy + bi * nx * ny + ai * vx * vy)
+    out[0, 2] = out[2, 0] = -(w * ux * uz + bi * nx * nz + ai * vx * vz)
+    out[1, 2] = out[2, 1] = -(w * uy * uz + bi * ny * nz + ai * vy * vz)
+
+
+@njit(cache=True, inline="always")
+def _spring(dx, dy, dz, ls, ea, kout):
+    """Tension, unit vector and stiffness dT/dq (3,3) of a segment with chord (dx, dy, dz)."""
+    l = math.sqrt(dx * dx + dy * dy + dz * dz)
+    ux, uy, uz = dx / l, dy / l, dz / l
+    t = ea / ls * (l - ls)
+    if t <= 0.0:
+        for i in range(3):
+            for j in range(3):
+                kout[i, j] = 0.0
+        return 0.0, ux, uy, uz
+    u = (ux, uy, uz)
+    ka = ea / ls
+    kg = t / l
+    for i in range(3):
+        for j in range(3):
+            kout[i, j] = (ka - kg) * u[i] * u[j] + (kg if i == j else 0.0)
+    return t, ux, uy, uz
+
+
+@njit(cache=True)
+def forces_jacobian(pos, vair, tow, tow_vair, mass, seg_len, ea, diam, cda, g, ground_z, law, cn0, ct0, rho_tab,
+                    sound_tab, lump, force, tension, tow_aero, kseg, cdiag, coff, kground, jac):
+    """Forces (as ``model.cable_forces``, per-segment lengths ``seg_len``) and, with ``jac``, the
+    Jacobian blocks: kseg (n,3,3) segment stiffnesses, cdiag / coff (n,3,3) the diagonal and
+    (k, k+1) blocks of dF/dv, kground (n,) the ground spring on z."""
+    n = pos.shape[0]
+    tmp = np.empty(3)
+    for k in range(n):
+        force[k, 0] = 0.0
+        force[k, 1] = 0.0
+        force[k, 2] = -mass[k] * g
+        kground[k] = 0.0
+        if jac:
+            for i in range(3):
+                for j in range(3):
+                    cdiag[k, i, j] = 0.0
+                    coff[k, i, j] = 0.0
+    tow_aero[:] = 0.0
+    d = np.empty((3, 3))
+    for k in range(n):
+        top = k + 1 == n
+        if top:
+            qx, qy, qz = tow[0], tow[1], tow[2]
+            wx, wy, wz = tow_vair[0], tow_vair[1], tow_vair[2]
+        else:
+            qx, qy, qz = pos[k + 1, 0], pos[k + 1, 1], pos[k + 1, 2]
+            wx, wy, wz = vair[k + 1, 0], vair[k + 1, 1], vair[k + 1, 2]
+        t, ux, uy, uz = _spring(qx - pos[k, 0], qy - pos[k, 1], qz - pos[k, 2], seg_len[k], ea, kseg[k])
+        tension[k] = t
+        force[k, 0] += t * ux
+        force[k, 1] += t * uy
+        force[k, 2] += t * uz
+        if not top:
+            force[k + 1, 0] -= t * ux
+            force[k + 1, 1] -= t * uy
+            force[k + 1, 2] -= t * uz
+        if lump == 1:
+            rho, sound = air_at(0.5 * (pos[k, 2] + qz), rho_tab, sound_tab)
+            mx, my, mz = 0.5 * (vair[k, 0] + wx), 0.5 * (vair[k, 1] + wy), 0.5 * (vair[k, 2] + wz)
+            segment_force(mx, my, mz, ux, uy, uz, rho, sound, diam, seg_len[k], law, cn0, ct0, tmp)
+            for i in range(3):
+                force[k, i] += 0.5 * tmp[i]
+                if top:
+                    tow_aero[i] = 0.5 * tmp[i]
+                else:
+                    force[k + 1, i] += 0.5 * tmp[i]
+            if jac:
+                _drag_jac(mx, my, mz, ux, uy, uz, rho, sound, diam, seg_len[k], law, cn0, ct0, d)
+                for i in range(3):
+                    for j in range(3):
+                        q = 0.25 * d[i, j]
+                        cdiag[k, i, j] += q
+                        if not top:
+                            cdiag[k + 1, i, j] += q
+                            coff[k, i, j] = q
+        elif not top:  # paper: node k+1 takes segment k's drag at its own velocity
+            rho, sound = air_at(pos[k + 1, 2], rho_tab, sound_tab)
+            segment_force(wx, wy, wz, ux, uy, uz, rho, sound, diam, seg_len[k], law, cn0, ct0, tmp)
+            for i in range(3):
+                force[k + 1, i] += tmp[i]
+            if jac:
+                _drag_jac(wx, wy, wz, ux, uy, uz, rho, sound, diam, seg_len[k], law, cn0, ct0, d)
+                for i in range(3):
+                    for j in range(3):
+                        cdiag[k + 1, i, j] += d[i, j]
+    _drogue_and_ground(pos, vair, mass, cda, ground_z, rho_tab, sound_tab, force, cdiag, kground, jac)
+
+
+@njit(cache=True)
+def _drogue_and_ground(pos, vair, mass, cda, ground_z, rho_tab, sound_tab, force, cdiag, kground, jac):
+    """The drogue's sphere drag on node 0 and the ground contact of ``model.cable_forces``, with their Jacobians."""
+    rho, _ = air_at(pos[0, 2], rho_tab, sound_tab)
+    v = math.sqrt(vair[0, 0] ** 2 + vair[0, 1] ** 2 + vair[0, 2] ** 2)
+    c = 0.5 * rho * cda
+    for i in range(3):
+        force[0, i] -= c * v * vair[0, i]
+        if jac:
+            for j in range(3):
+                cdiag[0, i, j] -= c * ((v if i == j else 0.0) + (vair[0, i] * vair[0, j] / v if v > 0.0 else 0.0))
+    if not ground_z == ground_z:
+        return
+    for k in range(pos.shape[0]):
+        pen = ground_z - pos[k, 2]
+        if pen <= 0.0:
+            continue
+        kg = mass[k] * GROUND_OMEGA_RAD_S * GROUND_OMEGA_RAD_S
+        cg = 2.0 * mass[k] * GROUND_OMEGA_RAD_S
+        fn = kg * pen - cg * vair[k, 2]
+        if fn <= 0.0:
+            continue
+        force[k, 2] += fn
+        vh = math.sqrt(vair[k, 0] * vair[k, 0] + vair[k, 1] * vair[k, 1])
+        mu = GROUND_FRICTION * fn / max(vh, 0.05)
+        force[k, 0] -= mu * vair[k, 0]
+        force[k, 1] -= mu * vair[k, 1]
+        kground[k] = kg
+        if jac:
+            cdiag[k, 2, 2] -= cg
+            cdiag[k, 0, 0] -= mu
+            cdiag[k, 1, 1] -= mu
+
+
+@njit(cache=True, inline="always")
+def _inv3(a, out):
+    """Inverse of a 3x3 matrix (cofactors)."""
+    c00 = a[1, 1] * a[2, 2] - a[1, 2] * a[2, 1]
+    c01 = a[1, 2] * a[2, 0] - a[1, 0] * a[2, 2]
+    c02 = a[1, 0] * a[2, 1] - a[1, 1] * a[2, 0]
+    det = a[0, 0] * c00 + a[0, 1] * c01 + a[0, 2] * c02
+    r = 1.0 / det
+    out[0, 0] = c00 * r
+    out[1, 0] = c01 * r
+    out[2, 0] = c02 * r
+    out[0, 1] = (a[0, 2] * a[2, 1] - a[0, 1] * a[2, 2]) * r
+    out[1, 1] = (a[0, 0] * a[2, 2] - a[0, 2] * a[2, 0]) * r
+    out[2, 1] = (a[0, 1] * a[2, 0] - a[0, 0] * a[2, 1]) * r
+    out[0, 2] = (a[0, 1] * a[1, 2] - a[0, 2] * a[1, 1]) * r
+    out[1, 2] = (a[0, 2] * a[1, 0] - a[0, 0] * a[1, 2]) * r
+    out[2, 2] = (a[0, 0] * a[1, 1] - a[0, 1] * a[1, 0]) * r
+
+
+@njit(cache=True)
+def factor(mass, kseg, cdiag, coff, kground, gh, dinv, off):
+    """Block-Thomas factorisation of A = M - gh C - gh^2 K (module docstring), symmetric block
+    tridiagonal; dinv (n,3,3) the inverted pivots, off (n,3,3) the (k, k+1) blocks."""
+    n = mass.shape[0]
+    g2 = gh * gh
+    d = np.empty((3, 3))
+    tmp = np.empty((3, 3))
+    for k in range(n):
+        for i in range(3):
+            for j in range(3):
+                kk = kseg[k, i, j] + (kseg[k - 1, i, j] if k > 0 else 0.0)
+                d[i, j] = (mass[k] if i == j else 0.0) - gh * cdiag[k, i, j] + g2 * kk
+                off[k, i, j] = -gh * coff[k, i, j] - (g2 * kseg[k, i, j] if k + 1 < n else 0.0)
+        d[2, 2] += g2 * kground[k]
+        if k > 0:  # d -= off_{k-1}^T dinv_{k-1} off_{k-1}
+            for i in range(3):
+                for j in range(3):
+                    s = 0.0
+                    for m in range(3):
+                        s += dinv[k - 1, i, m] * off[k - 1, m, j]
+                    tmp[i, j] = s
+            for i in range(3):
+                for j in range(3):
+                    s = 0.0
+                    for m in range(3):
+                        s += off[k - 1, m, i] * tmp[m, j]
+                    d[i, j] -= s
+        _inv3(d, dinv[k])
+
+
+@njit(cache=True)
+def solve(dinv, off, b, x):
+    """Solve A x = b (n,3) with the factors of ``factor``."""
+    n = b.shape[0]
+    y = np.empty((n, 3))
+    z = np.empty(3)
+    for k in range(n):
+        for i in range(3):
+            y[k, i] = b[k, i]
+        if k > 0:  # y_k -= off_{k-1}^T dinv_{k-1} y_{k-1}
+            for i in range(3):
+                z[i] = dinv[k - 1, i, 0] * y[k - 1, 0] + dinv[k - 1, i, 1] * y[k - 1, 1] + dinv[k - 1, i, 2] * y[k - 1, 2]
+            for i in range(3):
+                y[k, i] -= off[k - 1, 0, i] * z[0] + off[k - 1, 1, i] * z[1] + off[k - 1, 2, i] * z[2]
+    for k in range(n - 1, -1, -1):
+        for i in range(3):
+            z[i] = y[k, i]
+        if k + 1 < n:
+            for i in range(3):
+                z[i] -= off[k, i, 0] * x[k + 1, 0] + off[k, i, 1] * x[k + 1, 1] + off[k, i, 2] * x[k + 1, 2]
+        for i in range(3):
+            x[k, i] = dinv[k, i, 0] * z[0] + dinv[k, i, 1] * z[1] + dinv[k, i, 2] * z[2]
+
+
+@njit(cache=True)
+def _k_times(kseg, kground, x, out):
+    """out = K x for K = dF/dp of the springs and the ground (block tridiagonal)."""
+    n = x.shape[0]
+    for k in range(n):
+        for i in range(3):
+            s = 0.0
+            for j in range(3):
+                s -= kseg[k, i, j] * x[k, j]
+                if k > 0:
+                    s += kseg[k - 1, i, j] * (x[k - 1, j] - x[k, j])
+                if k + 1 < n:
+                    s += kseg[k, i, j] * x[k + 1, j]
+            out[k, i] = s
+        out[k, 2] -= kground[k] * x[k, 2]
+
+
+@njit(cache=True)
+def _stage(mass, kseg, kground, dinv, off, gh, rp, rv, kp, kv, tmp):
+    """One stage solve: (kp, kv) from the right-hand side (rp, rv) (module docstring)."""
+    n = mass.shape[0]
+    _k_times(kseg, kground, rp, tmp)
+    for k in range(n):
+        for i in range(3):
+            tmp[k, i] = mass[k] * rv[k, i] + gh * tmp[k, i]
+    solve(dinv, off, tmp, kv)
+    for k in range(n):
+        for i in range(3):
+            kp[k, i] = rp[k, i] + gh * kv[k, i]
+
+
+@njit(cache=True)
+def _evaluate(pos, vel, s, dt, p0, v0, p1, v1, wind, z_ref, shear, z_ground, mass, seg_len, ea, diam, cda, g, ground_z,
+              law, cn0, ct0, rho_tab, sound_tab, lump, force, tension, kseg, cdiag, coff, kground, jac, tow_v, pull):
+    """Forces (and Jacobian) at (pos, vel) with the towpoint at s on the Hermite curve; ``tow_v``
+    receives the towpoint's velocity and ``pull`` the force on the towpoint."""
+    n = pos.shape[0]
+    tow, tow_a, tow_vair, tow_aero = np.empty(3), np.empty(3), np.empty(3), np.empty(3)
+    _hermite(s, dt, p0, v0, p1, v1, tow)
+    hermite_rates(s, dt, p0, v0, p1, v1, tow_v, tow_a)
+    vair = np.empty((n, 3))
+    air_relative_velocity(pos, vel, wind, z_ref, shear, z_ground, vair)
+    sw = wind_at(tow[2], wind, z_ref, shear, z_ground)
+    for i in range(3):
+        tow_vair[i] = tow_v[i] - sw * wind[i]
+    forces_jacobian(pos, vair, tow, tow_vair, mass, seg_len, ea, diam, cda, g, ground_z, law, cn0, ct0, rho_tab,
+                    sound_tab, lump, force, tension, tow_aero, kseg, cdiag, coff, kground, jac)
+    pull[:] = 0.0
+    towpoint_pull(pos, tow, tension, tow_aero, tow_a, mass, g, lump, pull)
+
+
+@njit(cache=True)
+def _tow_jerk(dt, p0, v0, p1, v1):
+    """Third derivative (3,) of the Hermite curve (constant over the caller's step)."""
+    out = np.empty(3)
+    for i in range(3):
+        out[i] = (12.0 * (p0[i] - p1[i]) + 6.0 * dt * (v0[i] + v1[i])) / dt**3
+    return out
+
+
+@njit(cache=True)
+def _time_rate(cdiag, coff, kground, mass, tow_v, tow_a, jerk, out):
+    """v-part of f_t in towpoint-relative coordinates: (C a_tow + K_ground v_tow) / m - jerk."""
+    n = mass.shape[0]
+    for k in range(n):
+        for i in range(3):
+            s = 0.0
+            for j in range(3):
+                c = cdiag[k, i, j]
+                if k + 1 < n:
+                    c += coff[k, i, j]
+                if k > 0:
+                    c += coff[k - 1, j, i]
+                s += c * tow_a[j]
+            out[k, i] = s / mass[k] - jerk[i]
+        out[k, 2] -= kground[k] * tow_v[2] / mass[k]
+
+
+@njit(cache=True)
+def ros2_step(pos, vel, s0, h, dt, p0, v0, p1, v1, wind, z_ref, shear, z_ground, mass, seg_len, ea, diam, cda, g,
+              ground_z, law, cn0, ct0, rho_tab, sound_tab, lump, tol_p, tol_v, tension, pull):
+    """One ROS2 step of size h from s0 (s = fraction of the caller's step dt), in place; returns
+    the error norm (module docstring). ``pull`` (3,) receives the trapezoid mean of the force on
+    the towpoint over the step, ``tension`` the end state's tensions."""
+    n = pos.shape[0]
+    gh = GAMMA * h
+    force = np.empty((n, 3))
+    kseg, cdiag, coff = np.empty((n, 3, 3)), np.empty((n, 3, 3)), np.empty((n, 3, 3))
+    kscr, cscr = np.empty((n, 3, 3)), np.empty((n, 3, 3))
+    kground, gscr = np.empty(n), np.empty(n)
+    dinv, off = np.empty((n, 3, 3)), np.empty((n, 3, 3))
+    ta, tva, taa = np.empty(3), np.empty(3), np.empty(3)
+    tb, tvb, tab = np.empty(3), np.empty(3), np.empty(3)
+    pa, pb = np.empty(3), np.empty(3)
+    sb = s0 + h / dt
+    _hermite(s0, dt, p0, v0, p1, v1, ta)
+    hermite_rates(s0, dt, p0, v0, p1, v1, tva, taa)
+    _hermite(sb, dt, p0, v0, p1, v1, tb)
+    hermite_rates(sb, dt, p0, v0, p1, v1, tvb, tab)
+    args = (wind, z_ref, shear, z_ground, mass, seg_len, ea, diam, cda, g, ground_z, law, cn0, ct0, rho_tab,
+            sound_tab, lump)
+    _evaluate(pos, vel, s0, dt, p0, v0, p1, v1, *args, force, tension, kseg, cdiag, coff, kground, True, tva, pa)
+    factor(mass, kseg, cdiag, coff, kground, gh, dinv, off)
+    # towpoint-relative coordinates q = p - p_tow(t), w = v - v_tow(t): the towpoint's motion
+    # enters as the body force -m a_tow, not through the stiff top spring
+    ftv = np.empty((n, 3))
+    _time_rate(cdiag, coff, kground, mass, tva, taa, _tow_jerk(dt, p0, v0, p1, v1), ftv)
+    rp = np.empty((n, 3))
+    rv = np.empty((n, 3))
+    for k in range(n):
+        for i in range(3):
+            rp[k, i] = vel[k, i] - tva[i] - gh * taa[i]
+            rv[k, i] = force[k, i] / mass[k] - taa[i] + gh * ftv[k, i]
+    kp1, kv1, tmp = np.empty((n, 3)), np.empty((n, 3)), np.empty((n, 3))
+    _stage(mass, kseg, kground, dinv, off, gh, rp, rv, kp1, kv1, tmp)
+    qs = pos - ta + h * kp1
+    ws = vel - tva + h * kv1
+    _evaluate(qs + tb, ws + tvb, sb, dt, p0, v0, p1, v1, *args, force, tension, kscr, cscr, cscr, gscr, False, tvb, pb)
+    for k in range(n):
+        for i in range(3):
+            rp[k, i] = ws[k, i] - 2.0 * kp1[k, i] + gh * taa[i]
+            rv[k, i] = force[k, i] / mass[k] - tab[i] - 2.0 * kv1[k, i] - gh * ftv[k, i]
+    kp2, kv2 = np.empty((n, 3)), np.empty((n, 3))
+    _stage(mass, kseg, kground, dinv, off, gh, rp, rv, kp2, kv2, tmp)
+    err = 0.0
+    for k in range(n):
+        ep = 0.0
+        ev = 0.0
+        for i in range(3):
+            pos[k, i] += tb[i] - ta[i] + h * (1.5 * kp1[k, i] + 0.5 * kp2[k, i])
+            vel[k, i] += tvb[i] - tva[i] + h * (1.5 * kv1[k, i] + 0.5 * kv2[k, i])
+            ep += (0.5 * h * (kp1[k, i] + kp2[k, i])) ** 2
+            ev += (0.5 * h * (kv1[k, i] + kv2[k, i])) ** 2
+        err = max(err, math.sqrt(ep) / (tol_p * seg_len[k]), math.sqrt(ev) / tol_v)
+    _evaluate(pos, vel, sb, dt, p0, v0, p1, v1, *args, force, tension, kscr, cscr, cscr, gscr, False, tvb, pb)
+    for i in range(3):
+        pull[i] = 0.5 * (pa[i] + pb[i])
+    return err
+
+
+@njit(cache=True)
+def advance_implicit_kernel(pos, vel, dt, p0, v0, p1, v1, wind, z_ref, shear, z_ground, mass, seg_len, ea, diam, cda,
+                            g, ground_z, law, cn0, ct0, rho_tab, sound_tab, lump, tension_limit, tol_p, tol_v,
+                            force_mean, tension, info):
+    """Advance pos/vel (n,3) by the caller's step dt (split when needed; module docstring).
+
+    Returns the ``integrate.check_state`` status; ``info`` (2,) receives the number of
+    substeps and the last error norm."""
+    n = pos.shape[0]
+    p_save = pos.copy()
+    v_save = vel.copy()
+    pull = np.empty(3)
+    total = 0.0
+    for i in range(seg_len.shape[0]):
+        total += seg_len[i]
+    status = 0
+    for halving in range(MAX_HALVINGS + 1):
+        nsub = 1 << halving
+        h = dt / nsub
+        force_mean[:] = 0.0
+        worst = 0.0
+        status = 0
+        for j in range(nsub):
+            err = ros2_step(pos, vel, j / nsub, h, dt, p0, v0, p1, v1, wind, z_ref, shear, z_ground, mass, seg_len, ea,
+                            diam, cda, g, ground_z, law, cn0, ct0, rho_tab, sound_tab, lump, tol_p, tol_v, tension,
+                            pull)
+            if not err == err:
+                err = math.inf
+            worst = max(worst, err)
+            status = check_state(pos, vel, tension, p1, total, tension_limit)
+            if status == 4:
+                status = 0  # judged by the caller (the explicit integrator's check_slack)
+            if status != 0 or (worst > 1.0 and halving < MAX_HALVINGS):
+                break
+            force_mean += pull / nsub
+        info[0] = nsub
+        info[1] = worst
+        if status == 0 and worst <= 1.0:
+            return check_state(pos, vel, tension, p1, total, tension_limit)
+        if halving < MAX_HALVINGS:
+            pos[:] = p_save
+            vel[:] = v_save
+    return status
+
+
+INTEGRATORS = ("explicit", "implicit")
+
+
+def check_integrator(integrator: str) -> str:
+    """``integrator`` if it names an integrator, else a ValueError naming the option."""
+    if integrator not in INTEGRATORS:
+        raise ValueError(f"--integrator {integrator!r}: must be one of {', '.join(INTEGRATORS)}")
+    return integrator
+
+
+class ImplicitCableIntegrator:
+    """The cable behind a prescribed towpoint, one ROS2 step per caller step (module docstring).
+
+    Same interface as ``integrate.CableIntegrator``: ``pos``, ``vel`` (n,3) ENU, ``t`` (s),
+    ``tensions_n`` (n,), ``top_force_n`` (3,), ``substep_s`` (the step last taken), plus
+    ``substeps`` (the split of the last caller step), ``reduced_steps`` (caller steps that had
+    to be split) and ``steps``. ``segment_lengths_m`` (n,) and ``mass_kg`` (n,) may be changed
+    between steps (a winch); by default they come from the model.
+    """
+
+    integrator = "implicit"
+
+    def __init__(self, model: CableModel, pos, vel=None, *, t0: float = 0.0, tension_limit_n: float | None = None,
+                 check_slack: bool = True, tol_position: float = 0.02, tol_velocity_m_s: float = 0.05, **_ignored):
+        self.model = model
+        self.pos = np.ascontiguousarray(np.array(pos, dtype=float))
+        self.vel = np.zeros_like(self.pos) if vel is None else np.ascontiguousarray(np.array(vel, dtype=float))
+        if self.pos.shape != (model.n, 3) or self.vel.shape != (model.n, 3):
+            raise ValueError(f"cable state must have shape ({model.n}, 3)")
+        self.t = float(t0)
+        self.segment_lengths_m = np.full(model.n, model.cable.segment_length_m)
+        self.mass_kg = np.array(model.mass_kg, dtype=float)
+        self.tension_limit_n = 20.0 * model.cable.breaking_tension_n if tension_limit_n is None else float(tension_limit_n)
+        self.check_slack = bool(check_slack)
+        self.tol_position = float(tol_position)
+        self.tol_velocity_m_s = float(tol_velocity_m_s)
+        self.tensions_n = np.zeros(model.n)
+        self.top_force_n = np.zeros(3)
+        self.substep_s = math.nan
+        self.substeps = 0
+        self.reduced_steps = 0
+        self.steps = 0
+        self.error_norm = 0.0
+        params = model.params()
+        # (mass, ls) are per node / per segment here; the rest as the explicit kernels take them
+        self._params = params[2:]
+        self._wind = model.wind_params()
+
+    def advance(self, dt: float, p0, v0, p1, v1) -> np.ndarray:
+        """Advance by ``dt`` while the towpoint moves from (p0, v0) to (p1, v1); return the mean force on it."""
+        if not dt > 0:
+            raise ValueError(f"dt = {dt!r} must be > 0")
+        out = np.empty(3)
+        info = np.zeros(2)
+        status = advance_implicit_kernel(
+            self.pos, self.vel, float(dt),
+            np.asarray(p0, float), np.asarray(v0, float), np.asarray(p1, float), np.asarray(v1, float),
+            *self._wind, self.mass_kg, self.segment_lengths_m, *self._params, self.tension_limit_n,
+            self.tol_position, self.tol_velocity_m_s, out, self.tensions_n, info,
+        )
+        self.t += dt
+        self.steps += 1
+        self.substeps = int(info[0])
+        self.error_norm = float(info[1])
+        self.substep_s = dt / self.substeps
+        if self.substeps > 1:
+            self.reduced_steps += 1
+        if status == 0 and self.check_slack and 2 * int(np.sum(self.tensions_n == 0.0)) > self.model.n >= 4:
+            status = 4
+        if status:
+            raise SimulationError(f"cable integration stopped at t = {self.t:.3f} s: {_STATUS[status]}")
+        self.top_force_n = out
+        return out
+
+    @property
+    def drogue_enu_m(self) -> np.ndarray:
+        """Position of the drogue (node 0)."""
+        return self.pos[0].copy()
+
+    def report(self) -> dict:
+        """JSON-ready step statistics."""
+        return {"integrator": "implicit", "step_s": self.substep_s, "steps": self.steps,
+                "reduced_steps": self.reduced_steps, "step_reduced": self.reduced_steps > 0}
+
+
+def make_integrator(model: CableModel, pos, vel=None, *, integrator: str = "explicit", **options):
+    """The explicit (``integrate.CableIntegrator``) or implicit (``ImplicitCableIntegrator``) cable integrator."""
+    from .integrate import CableIntegrator
+
+    if check_integrator(integrator) == "implicit":
+        return ImplicitCableIntegrator(model, pos, vel, **options)
+    options = {k: v for k, v in options.items() if k not in ("tol_position", "tol_velocity_m_s")}
+    return CableIntegrator(model, pos, vel, **options)
