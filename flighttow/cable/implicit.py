@@ -32,8 +32,12 @@ estimate, max over nodes of |e_p| / (tol_p L_s,k) and |e_v| / tol_v, is at most 
 finite and the divergence checks of ``integrate.check_state`` pass; otherwise it is split into
 2, 4, ... 2^10 substeps (the towpoint on the same cubic Hermite curve as the explicit integrator).
 ``substeps`` reports the split of the last step and ``reduced_steps`` how many caller steps were
-split. The force returned is the mean over the substeps of the end-point (trapezoid) average of
-the force on the towpoint.
+split. The force returned on the towpoint is the impulse the step gave the cable through the top
+segment, (sum m_k v_k at the end - at the start) / h minus the trapezoid mean of the external
+forces (gravity, aerodynamics, ground), plus the trapezoid mean of the towpoint's own half
+segment (centred lumping): the cable's momentum is smooth in time, whereas the top segment's
+tension at the end of a step carries the quasi-static error of the stiff axial modes (0.6 % at a
+0.02 s step on the light baseline, against 0.0x % for this impulse; docs/bench.md).
 
 Tests: tests/test_implicit.py (forces equal ``cable_forces`` for both lumpings, the analytic
 Jacobian against central differences, the block solver against a dense solve, second-order
@@ -50,6 +54,7 @@ from numba import njit
 from ..errors import SimulationError
 from .aero import air_at, crossflow_cn, segment_force, skin_friction_cf
 from .integrate import _STATUS, _hermite, check_state, hermite_rates, towpoint_pull
+from .numerics import check_integrator, default_integrator
 from .model import GROUND_FRICTION, GROUND_OMEGA_RAD_S, CableModel, air_relative_velocity, wind_at
 
 GAMMA = 1.0 + 1.0 / math.sqrt(2.0)
@@ -313,14 +318,15 @@ def _stage(mass, kseg, kground, dinv, off, gh, rp, rv, kp, kv, tmp):
 
 @njit(cache=True)
 def _evaluate(pos, vel, s, dt, p0, v0, p1, v1, wind, z_ref, shear, z_ground, mass, seg_len, ea, diam, cda, g, ground_z,
-              law, cn0, ct0, rho_tab, sound_tab, lump, force, tension, kseg, cdiag, coff, kground, jac, tow_v, pull):
+              law, cn0, ct0, rho_tab, sound_tab, lump, force, tension, kseg, cdiag, coff, kground, jac, vair, tow_v, pull,
+              ext):
     """Forces (and Jacobian) at (pos, vel) with the towpoint at s on the Hermite curve; ``tow_v``
-    receives the towpoint's velocity and ``pull`` the force on the towpoint."""
-    n = pos.shape[0]
+    receives the towpoint's velocity, ``pull`` the force on the towpoint other than the top
+    segment's tension (the centred lumping's half segment, zero for the paper's) and ``ext`` the sum
+    of the external forces on the nodes (all but the top segment's pull)."""
     tow, tow_a, tow_vair, tow_aero = np.empty(3), np.empty(3), np.empty(3), np.empty(3)
     _hermite(s, dt, p0, v0, p1, v1, tow)
     hermite_rates(s, dt, p0, v0, p1, v1, tow_v, tow_a)
-    vair = np.empty((n, 3))
     air_relative_velocity(pos, vel, wind, z_ref, shear, z_ground, vair)
     sw = wind_at(tow[2], wind, z_ref, shear, z_ground)
     for i in range(3):
@@ -329,6 +335,55 @@ def _evaluate(pos, vel, s, dt, p0, v0, p1, v1, wind, z_ref, shear, z_ground, mas
                     sound_tab, lump, force, tension, tow_aero, kseg, cdiag, coff, kground, jac)
     pull[:] = 0.0
     towpoint_pull(pos, tow, tension, tow_aero, tow_a, mass, g, lump, pull)
+    n = pos.shape[0]
+    dx, dy, dz = tow[0] - pos[n - 1, 0], tow[1] - pos[n - 1, 1], tow[2] - pos[n - 1, 2]
+    t = tension[n - 1] / math.sqrt(dx * dx + dy * dy + dz * dz)
+    ext[0], ext[1], ext[2] = -t * dx, -t * dy, -t * dz
+    pull[0] += t * dx
+    pull[1] += t * dy
+    pull[2] += t * dz
+    for k in range(n):
+        for i in range(3):
+            ext[i] += force[k, i]
+
+
+def workspace(n: int) -> tuple:
+    """Arrays ``ros2_step`` works in: (vectors (14,n,3), matrices (8,n,3,3), node scalars (5,n),
+    3-vectors (8,3), flag (1,)); the evaluation at the end of the last step and the state, tow
+    point, masses and lengths it was made for are kept there (``_cache_valid``)."""
+    return (np.zeros((14, n, 3)), np.zeros((8, n, 3, 3)), np.zeros((5, n)), np.zeros((8, 3)), np.zeros(1))
+
+
+@njit(cache=True)
+def _cache_valid(pos, vel, p0, v0, mass, seg_len, work):
+    """Whether the cached end evaluation is valid for a step from (pos, vel) with the tow at (p0, v0)."""
+    vec, _, sc, small, flag = work
+    if flag[0] == 0.0:
+        return False
+    n = pos.shape[0]
+    for k in range(n):
+        if mass[k] != sc[3, k] or seg_len[k] != sc[4, k]:
+            return False
+        for i in range(3):
+            if pos[k, i] != vec[12, k, i] or vel[k, i] != vec[13, k, i]:
+                return False
+    for i in range(3):
+        if p0[i] != small[4, i] or v0[i] != small[5, i]:
+            return False
+    return True
+
+
+@njit(cache=True)
+def _cache_store(pos, vel, p1, v1, mass, seg_len, work):
+    """Remember what the end evaluation in ``work`` was made for."""
+    vec, _, sc, small, flag = work
+    vec[12] = pos
+    vec[13] = vel
+    sc[3] = mass
+    sc[4] = seg_len
+    small[4] = p1
+    small[5] = v1
+    flag[0] = 1.0
 
 
 @njit(cache=True)
@@ -360,49 +415,54 @@ def _time_rate(cdiag, coff, kground, mass, tow_v, tow_a, jerk, out):
 
 @njit(cache=True)
 def ros2_step(pos, vel, s0, h, dt, p0, v0, p1, v1, wind, z_ref, shear, z_ground, mass, seg_len, ea, diam, cda, g,
-              ground_z, law, cn0, ct0, rho_tab, sound_tab, lump, tol_p, tol_v, tension, pull):
+              ground_z, law, cn0, ct0, rho_tab, sound_tab, lump, tol_p, tol_v, tension, pull, work, started):
     """One ROS2 step of size h from s0 (s = fraction of the caller's step dt), in place; returns
     the error norm (module docstring). ``pull`` (3,) receives the trapezoid mean of the force on
-    the towpoint over the step, ``tension`` the end state's tensions."""
+    the towpoint over the step, ``tension`` the end state's tensions. ``work``: ``workspace(n)``;
+    ``started``: its first arrays already hold the evaluation (with Jacobian) at the start. On
+    return they hold the evaluation at the end."""
+    vec, mat, sc, small, _ = work
+    force, rp, rv, kp1, kv1, kp2, kv2, tmp, ftv, qs, ws, vair = (vec[0], vec[1], vec[2], vec[3], vec[4], vec[5],
+                                                                 vec[6], vec[7], vec[8], vec[9], vec[10], vec[11])
+    kseg, cdiag, coff, dinv, off, kscr, cscr, cscr2 = mat[0], mat[1], mat[2], mat[3], mat[4], mat[5], mat[6], mat[7]
+    ten0, kground, gscr = sc[0], sc[1], sc[2]
+    tva, pa, tvb, pb, ext_a, ext_b = small[0], small[1], small[2], small[3], small[6], small[7]
     n = pos.shape[0]
     gh = GAMMA * h
-    force = np.empty((n, 3))
-    kseg, cdiag, coff = np.empty((n, 3, 3)), np.empty((n, 3, 3)), np.empty((n, 3, 3))
-    kscr, cscr = np.empty((n, 3, 3)), np.empty((n, 3, 3))
-    kground, gscr = np.empty(n), np.empty(n)
-    dinv, off = np.empty((n, 3, 3)), np.empty((n, 3, 3))
-    ta, tva, taa = np.empty(3), np.empty(3), np.empty(3)
-    tb, tvb, tab = np.empty(3), np.empty(3), np.empty(3)
-    pa, pb = np.empty(3), np.empty(3)
     sb = s0 + h / dt
+    ta, taa, tb, tab, tvb_ = np.empty(3), np.empty(3), np.empty(3), np.empty(3), np.empty(3)
     _hermite(s0, dt, p0, v0, p1, v1, ta)
-    hermite_rates(s0, dt, p0, v0, p1, v1, tva, taa)
+    hermite_rates(s0, dt, p0, v0, p1, v1, tvb_, taa)
     _hermite(sb, dt, p0, v0, p1, v1, tb)
-    hermite_rates(sb, dt, p0, v0, p1, v1, tvb, tab)
+    hermite_rates(sb, dt, p0, v0, p1, v1, tvb_, tab)
     args = (wind, z_ref, shear, z_ground, mass, seg_len, ea, diam, cda, g, ground_z, law, cn0, ct0, rho_tab,
             sound_tab, lump)
-    _evaluate(pos, vel, s0, dt, p0, v0, p1, v1, *args, force, tension, kseg, cdiag, coff, kground, True, tva, pa)
+    if not started:
+        _evaluate(pos, vel, s0, dt, p0, v0, p1, v1, *args, force, ten0, kseg, cdiag, coff, kground, True, vair, tva, pa,
+                  ext_a)
+    momentum0 = np.zeros(3)
+    for k in range(n):
+        for i in range(3):
+            momentum0[i] += mass[k] * vel[k, i]
     factor(mass, kseg, cdiag, coff, kground, gh, dinv, off)
     # towpoint-relative coordinates q = p - p_tow(t), w = v - v_tow(t): the towpoint's motion
     # enters as the body force -m a_tow, not through the stiff top spring
-    ftv = np.empty((n, 3))
     _time_rate(cdiag, coff, kground, mass, tva, taa, _tow_jerk(dt, p0, v0, p1, v1), ftv)
-    rp = np.empty((n, 3))
-    rv = np.empty((n, 3))
     for k in range(n):
         for i in range(3):
-            rp[k, i] = vel[k, i] - tva[i] - gh * taa[i]
+            rp[k, i] = vel[k, i] - tva[i]
             rv[k, i] = force[k, i] / mass[k] - taa[i] + gh * ftv[k, i]
-    kp1, kv1, tmp = np.empty((n, 3)), np.empty((n, 3)), np.empty((n, 3))
     _stage(mass, kseg, kground, dinv, off, gh, rp, rv, kp1, kv1, tmp)
-    qs = pos - ta + h * kp1
-    ws = vel - tva + h * kv1
-    _evaluate(qs + tb, ws + tvb, sb, dt, p0, v0, p1, v1, *args, force, tension, kscr, cscr, cscr, gscr, False, tvb, pb)
     for k in range(n):
         for i in range(3):
-            rp[k, i] = ws[k, i] - 2.0 * kp1[k, i] + gh * taa[i]
+            qs[k, i] = pos[k, i] - ta[i] + h * kp1[k, i] + tb[i]
+            ws[k, i] = vel[k, i] - tva[i] + h * kv1[k, i] + tvb_[i]
+    _evaluate(qs, ws, sb, dt, p0, v0, p1, v1, *args, force, tension, kscr, cscr, cscr2, gscr, False, vair, tvb, pb,
+              ext_b)
+    for k in range(n):
+        for i in range(3):
+            rp[k, i] = ws[k, i] - tvb_[i] - 2.0 * kp1[k, i]
             rv[k, i] = force[k, i] / mass[k] - tab[i] - 2.0 * kv1[k, i] - gh * ftv[k, i]
-    kp2, kv2 = np.empty((n, 3)), np.empty((n, 3))
     _stage(mass, kseg, kground, dinv, off, gh, rp, rv, kp2, kv2, tmp)
     err = 0.0
     for k in range(n):
@@ -410,25 +470,39 @@ def ros2_step(pos, vel, s0, h, dt, p0, v0, p1, v1, wind, z_ref, shear, z_ground,
         ev = 0.0
         for i in range(3):
             pos[k, i] += tb[i] - ta[i] + h * (1.5 * kp1[k, i] + 0.5 * kp2[k, i])
-            vel[k, i] += tvb[i] - tva[i] + h * (1.5 * kv1[k, i] + 0.5 * kv2[k, i])
+            vel[k, i] += tvb_[i] - tva[i] + h * (1.5 * kv1[k, i] + 0.5 * kv2[k, i])
             ep += (0.5 * h * (kp1[k, i] + kp2[k, i])) ** 2
             ev += (0.5 * h * (kv1[k, i] + kv2[k, i])) ** 2
         err = max(err, math.sqrt(ep) / (tol_p * seg_len[k]), math.sqrt(ev) / tol_v)
-    _evaluate(pos, vel, sb, dt, p0, v0, p1, v1, *args, force, tension, kscr, cscr, cscr, gscr, False, tvb, pb)
+    # the force on the towpoint: the impulse the step gave the cable through the top segment,
+    # total momentum change minus the external forces (trapezoid), both smooth in time (the top
+    # segment's own tension carries the quasi-static error of the stiff axial modes); plus, for
+    # the centred lumping, the towpoint's half segment (trapezoid)
+    extra0 = pa.copy()
+    ext0 = ext_a.copy()
+    _evaluate(pos, vel, sb, dt, p0, v0, p1, v1, *args, force, ten0, kseg, cdiag, coff, kground, True, vair, tva, pa,
+              ext_a)
     for i in range(3):
-        pull[i] = 0.5 * (pa[i] + pb[i])
+        momentum1 = 0.0
+        for k in range(n):
+            momentum1 += mass[k] * vel[k, i]
+        seg_pull = (momentum1 - momentum0[i]) / h - 0.5 * (ext0[i] + ext_a[i])
+        pull[i] = -seg_pull + 0.5 * (extra0[i] + pa[i])
+    tension[:] = ten0
     return err
 
 
 @njit(cache=True)
 def advance_implicit_kernel(pos, vel, dt, p0, v0, p1, v1, wind, z_ref, shear, z_ground, mass, seg_len, ea, diam, cda,
                             g, ground_z, law, cn0, ct0, rho_tab, sound_tab, lump, tension_limit, tol_p, tol_v,
-                            force_mean, tension, info):
+                            force_mean, tension, info, work):
     """Advance pos/vel (n,3) by the caller's step dt (split when needed; module docstring).
 
     Returns the ``integrate.check_state`` status; ``info`` (2,) receives the number of
-    substeps and the last error norm."""
-    n = pos.shape[0]
+    substeps and the largest error norm. ``work``: ``workspace(n)``.
+    """
+    started = _cache_valid(pos, vel, p0, v0, mass, seg_len, work)
+    work[4][0] = 0.0
     p_save = pos.copy()
     v_save = vel.copy()
     pull = np.empty(3)
@@ -445,7 +519,8 @@ def advance_implicit_kernel(pos, vel, dt, p0, v0, p1, v1, wind, z_ref, shear, z_
         for j in range(nsub):
             err = ros2_step(pos, vel, j / nsub, h, dt, p0, v0, p1, v1, wind, z_ref, shear, z_ground, mass, seg_len, ea,
                             diam, cda, g, ground_z, law, cn0, ct0, rho_tab, sound_tab, lump, tol_p, tol_v, tension,
-                            pull)
+                            pull, work, started)
+            started = True
             if not err == err:
                 err = math.inf
             worst = max(worst, err)
@@ -457,22 +532,14 @@ def advance_implicit_kernel(pos, vel, dt, p0, v0, p1, v1, wind, z_ref, shear, z_
             force_mean += pull / nsub
         info[0] = nsub
         info[1] = worst
-        if status == 0 and worst <= 1.0:
-            return check_state(pos, vel, tension, p1, total, tension_limit)
+        if status == 0 and (worst <= 1.0 or halving == MAX_HALVINGS):
+            _cache_store(pos, vel, p1, v1, mass, seg_len, work)
+            return 0
         if halving < MAX_HALVINGS:
             pos[:] = p_save
             vel[:] = v_save
+            started = False
     return status
-
-
-INTEGRATORS = ("explicit", "implicit")
-
-
-def check_integrator(integrator: str) -> str:
-    """``integrator`` if it names an integrator, else a ValueError naming the option."""
-    if integrator not in INTEGRATORS:
-        raise ValueError(f"--integrator {integrator!r}: must be one of {', '.join(INTEGRATORS)}")
-    return integrator
 
 
 class ImplicitCableIntegrator:
@@ -488,7 +555,7 @@ class ImplicitCableIntegrator:
     integrator = "implicit"
 
     def __init__(self, model: CableModel, pos, vel=None, *, t0: float = 0.0, tension_limit_n: float | None = None,
-                 check_slack: bool = True, tol_position: float = 0.02, tol_velocity_m_s: float = 0.05, **_ignored):
+                 check_slack: bool = True, tol_position: float = 0.01, tol_velocity_m_s: float = 0.5, **_ignored):
         self.model = model
         self.pos = np.ascontiguousarray(np.array(pos, dtype=float))
         self.vel = np.zeros_like(self.pos) if vel is None else np.ascontiguousarray(np.array(vel, dtype=float))
@@ -512,6 +579,7 @@ class ImplicitCableIntegrator:
         # (mass, ls) are per node / per segment here; the rest as the explicit kernels take them
         self._params = params[2:]
         self._wind = model.wind_params()
+        self._work = workspace(model.n)  # also caches the last step's end evaluation
 
     def advance(self, dt: float, p0, v0, p1, v1) -> np.ndarray:
         """Advance by ``dt`` while the towpoint moves from (p0, v0) to (p1, v1); return the mean force on it."""
@@ -519,11 +587,11 @@ class ImplicitCableIntegrator:
             raise ValueError(f"dt = {dt!r} must be > 0")
         out = np.empty(3)
         info = np.zeros(2)
+        p0, v0, p1, v1 = (np.asarray(a, float) for a in (p0, v0, p1, v1))
         status = advance_implicit_kernel(
-            self.pos, self.vel, float(dt),
-            np.asarray(p0, float), np.asarray(v0, float), np.asarray(p1, float), np.asarray(v1, float),
+            self.pos, self.vel, float(dt), p0, v0, p1, v1,
             *self._wind, self.mass_kg, self.segment_lengths_m, *self._params, self.tension_limit_n,
-            self.tol_position, self.tol_velocity_m_s, out, self.tensions_n, info,
+            self.tol_position, self.tol_velocity_m_s, out, self.tensions_n, info, self._work,
         )
         self.t += dt
         self.steps += 1
@@ -550,11 +618,13 @@ class ImplicitCableIntegrator:
                 "reduced_steps": self.reduced_steps, "step_reduced": self.reduced_steps > 0}
 
 
-def make_integrator(model: CableModel, pos, vel=None, *, integrator: str = "explicit", **options):
-    """The explicit (``integrate.CableIntegrator``) or implicit (``ImplicitCableIntegrator``) cable integrator."""
+def make_integrator(model: CableModel, pos, vel=None, *, integrator: str | None = None, **options):
+    """The explicit (``integrate.CableIntegrator``) or implicit (``ImplicitCableIntegrator``) cable
+    integrator; None: ``numerics.default_integrator()``."""
     from .integrate import CableIntegrator
 
-    if check_integrator(integrator) == "implicit":
+    integrator = default_integrator() if integrator is None else check_integrator(integrator)
+    if integrator == "implicit":
         return ImplicitCableIntegrator(model, pos, vel, **options)
     options = {k: v for k, v in options.items() if k not in ("tol_position", "tol_velocity_m_s")}
     return CableIntegrator(model, pos, vel, **options)

@@ -47,6 +47,7 @@ from numba import njit
 
 from ..specs import CableSpec, DrogueSpec
 from ..units import G0
+from .numerics import check_lumping, default_lumping
 from .aero import DRAG_LAWS, RHO_TABLE, SOUND_TABLE, air_at, segment_force
 
 GROUND_OMEGA_RAD_S = 30.0
@@ -55,13 +56,6 @@ GROUND_FRICTION = 0.5
 """Coulomb friction coefficient of nodes on the ground."""
 LUMPINGS = {"paper": 0, "centred": 1}
 """Mass and drag lumpings (module docstring): the kernels take the integer code."""
-
-
-def check_lumping(lumping: str) -> str:
-    """``lumping`` if it names a lumping, else a ValueError naming the option and its choices."""
-    if lumping not in LUMPINGS:
-        raise ValueError(f"--lumping {lumping!r}: must be one of {', '.join(LUMPINGS)}")
-    return lumping
 
 
 def state_names(n: int) -> list[str]:
@@ -124,7 +118,7 @@ class CableModel:
         cn_const: float = 1.2,
         ct_const: float = 0.0,
         rho_const_kg_m3: float | None = None,
-        lumping: str = "paper",
+        lumping: str | None = None,
     ) -> "CableModel":
         """Model of ``cable`` with ``drogue`` at node 0.
 
@@ -137,11 +131,11 @@ class CableModel:
         density: the aerodynamics MoorDyn can express, for the cross-check. ``lumping`` is
         ``"paper"`` (full segment masses, drag of the segment below at the node's velocity) or
         ``"centred"`` (half segments at the ends, each segment's drag shared by its two nodes;
-        see the module docstring).
+        see the module docstring; None: ``numerics.default_lumping()``, "paper" unless a run set it).
         """
         if drag_law not in DRAG_LAWS:
             raise ValueError(f"drag_law = {drag_law!r} must be one of {', '.join(DRAG_LAWS)}")
-        check_lumping(lumping)
+        lumping = default_lumping() if lumping is None else check_lumping(lumping)
         m = np.full(cable.n_masses, cable.mass_per_length_kg_m * cable.segment_length_m)
         if lumping == "centred":
             m[0] *= 0.5
