@@ -511,7 +511,7 @@ def with_masses(model: CableModel, n: int) -> CableModel:
         wind_shear_exponent=model.wind_shear_exponent, wind_ref_altitude_m=model.wind_ref_altitude_m,
         ground_z_m=None if math.isnan(model.ground_z_m) else model.ground_z_m, aero=model.aero,
         drag_law=model.drag_law, cn_const=model.cn_const, ct_const=model.ct_const,
-        rho_const_kg_m3=None if math.isnan(model.rho_const_kg_m3) else model.rho_const_kg_m3,
+        rho_const_kg_m3=None if math.isnan(model.rho_const_kg_m3) else model.rho_const_kg_m3, lumping=model.lumping,
     )
 
 
@@ -523,7 +523,8 @@ def calm_start(model: CableModel, path: TowPath) -> np.ndarray:
     velocities are the rigid rotation plus the path's drift.
     """
     opts = dict(drag_law=model.drag_law, cn_const=model.cn_const, ct_const=model.ct_const,
-                rho_const_kg_m3=None if math.isnan(model.rho_const_kg_m3) else model.rho_const_kg_m3)
+                rho_const_kg_m3=None if math.isnan(model.rho_const_kg_m3) else model.rho_const_kg_m3,
+                lumping=model.lumping)
     aero = model.aero
     eq = solve_equilibrium(model.cable, model.drogue, path.radius_m, path.omega_rad_s, 0.0, aero=aero, **opts)
     zd = path.altitude_m - eq.towpoint_altitude_m

@@ -23,8 +23,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .cable.integrate import CableIntegrator
+from .cable.implicit import make_integrator
 from .cable.model import CableModel, hanging_positions
+from .cable.numerics import check_integrator, check_lumping, default_integrator, default_lumping
 from .equilibrium import solve_equilibrium
 from .errors import SimulationError
 from .specs import CableSpec, DrogueSpec, check_range
@@ -137,12 +138,18 @@ def simulate_tow(
     ground: bool = False,
     node_rate_hz: float = 2.0,
     progress: bool | None = None,
+    lumping: str | None = None,
+    integrator: str | None = None,
 ) -> TowResult:
     """Run the cable behind a circular towpoint; see the module docstring.
 
     ``altitude_m`` defaults to the equilibrium's towpoint altitude for ``drogue_altitude_m``.
-    ``start`` is "hanging" or "equilibrium". ``ground`` puts a ground plane at 0 m.
+    ``start`` is "hanging" or "equilibrium". ``ground`` puts a ground plane at 0 m. ``lumping``
+    ("paper"/"centred") and ``integrator`` ("explicit"/"implicit"): None takes
+    ``cable.numerics``' defaults (the CLI passes "centred" and "implicit").
     """
+    lumping = default_lumping() if lumping is None else check_lumping(lumping)
+    integrator = default_integrator() if integrator is None else check_integrator(integrator)
     r = check_range("radius", radius_m, 0, 1e5, lo_open=True, unit="m")
     w = check_range("omega", omega_rad_s, 0, 10, lo_open=True, unit="rad/s")
     dur = check_range("duration", duration_s, 0, 1e6, lo_open=True, unit="s")
@@ -151,12 +158,12 @@ def simulate_tow(
         raise ValueError(f"start = {start!r} must be 'hanging' or 'equilibrium'")
     eq = None
     try:
-        eq = solve_equilibrium(cable, drogue, r, w, drogue_altitude_m)
+        eq = solve_equilibrium(cable, drogue, r, w, drogue_altitude_m, lumping=lumping)
     except Exception:  # noqa: BLE001 - the equilibrium is only a reference here
         if start == "equilibrium" or altitude_m is None:
             raise
     h = eq.towpoint_altitude_m if altitude_m is None else check_range("altitude", altitude_m, 0, 20000, unit="m")
-    model = CableModel.from_specs(cable, drogue, ground_z_m=0.0 if ground else None)
+    model = CableModel.from_specs(cable, drogue, ground_z_m=0.0 if ground else None, lumping=lumping)
     if start == "equilibrium":
         if altitude_m is not None and abs(altitude_m - eq.towpoint_altitude_m) > 1e-6:
             raise ValueError("altitude cannot be set with --start equilibrium (it is the equilibrium's)")
@@ -165,7 +172,7 @@ def simulate_tow(
     else:
         tp = CircularTowpoint(r, w, h, 2 * math.pi / w if ramp_s is None else float(ramp_s))
         pos, vel = hanging_positions(model, tp.state(0.0)[0]), None
-    integ = CableIntegrator(model, pos, vel)
+    integ = make_integrator(model, pos, vel, integrator=integrator)
     n_steps = int(math.ceil(dur / step))
     node_every = max(1, int(round(1.0 / (node_rate_hz * step)))) if node_rate_hz > 0 else n_steps + 1
     t_s = np.empty(n_steps + 1)
@@ -217,4 +224,5 @@ def simulate_tow(
         altitude_m=h,
         start=start,
         equilibrium=eq,
+        extra={"lumping": lumping, **integ.report()},
     )

@@ -189,10 +189,11 @@ class MoorDynRun:
         }
 
 
-def flighttow_equilibrium(case: MoorDynCase, n_masses: int | None = None):
+def flighttow_equilibrium(case: MoorDynCase, n_masses: int | None = None, lumping: str = "paper"):
     """flighttow's rotating-frame equilibrium under the case's drag law (drogue at 0 m).
 
-    ``n_masses`` overrides the cable's discretisation (for convergence studies).
+    ``n_masses`` overrides the cable's discretisation (for convergence studies); ``lumping``
+    chooses flighttow's lumping ("paper" or "centred").
     """
     from dataclasses import replace
 
@@ -201,7 +202,7 @@ def flighttow_equilibrium(case: MoorDynCase, n_masses: int | None = None):
     cable = case.cable if n_masses is None else replace(case.cable, n_masses=int(n_masses))
     return solve_equilibrium(
         cable, case.drogue, case.radius_m, case.omega_rad_s, 0.0,
-        drag_law="constant", cn_const=case.cn, ct_const=case.ct, rho_const_kg_m3=case.rho_kg_m3,
+        drag_law="constant", cn_const=case.cn, ct_const=case.ct, rho_const_kg_m3=case.rho_kg_m3, lumping=lumping,
     )
 
 

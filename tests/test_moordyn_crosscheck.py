@@ -112,6 +112,14 @@ def test_whirled_cable_matches_moordyn(drogue):
         assert md["drogue_orbit_radius_m"] == pytest.approx(eq.drogue_radius_m, rel=TOL)
     assert abs(eq.top_tension_n / md["towpoint_force_n"] - 1.0) < 0.20
 
+    # issue 12: flighttow's centred lumping (MoorDyn's mass and drag lumping) at the same n = 200
+    # gives the force at the towpoint within 1 % of MoorDyn's, and the tip's depth within 2 m
+    ec = moordyn_case.flighttow_equilibrium(case, lumping="centred")
+    print(f"  flighttow centred n={N_MOORDYN}: radius {ec.drogue_radius_m:.4f} m, top tension {ec.top_tension_n:.3f} N")
+    assert ec.top_tension_n == pytest.approx(md["towpoint_force_n"], rel=0.01)
+    depth_c = ec.positions_rot_m[0, 2] - moordyn_case.shift_z_m(case, ec)
+    assert depth_c == pytest.approx(md["drogue_z_m"], abs=2.0)
+
 
 def test_moordyn_input_maps_the_drag_law():
     """Smoke test of the input writer, paired with the physics test above: the coefficients that

@@ -574,6 +574,7 @@ class ImplicitCableIntegrator:
         self.substeps = 0
         self.reduced_steps = 0
         self.steps = 0
+        self.min_step_s = math.inf
         self.error_norm = 0.0
         params = model.params()
         # (mass, ls) are per node / per segment here; the rest as the explicit kernels take them
@@ -598,6 +599,7 @@ class ImplicitCableIntegrator:
         self.substeps = int(info[0])
         self.error_norm = float(info[1])
         self.substep_s = dt / self.substeps
+        self.min_step_s = min(self.min_step_s, self.substep_s)
         if self.substeps > 1:
             self.reduced_steps += 1
         if status == 0 and self.check_slack and 2 * int(np.sum(self.tensions_n == 0.0)) > self.model.n >= 4:
@@ -614,7 +616,8 @@ class ImplicitCableIntegrator:
 
     def report(self) -> dict:
         """JSON-ready step statistics."""
-        return {"integrator": "implicit", "step_s": self.substep_s, "steps": self.steps,
+        return {"integrator": "implicit", "step_s": self.substep_s,
+                "min_step_s": self.min_step_s if self.steps else None, "steps": self.steps,
                 "reduced_steps": self.reduced_steps, "step_reduced": self.reduced_steps > 0}
 
 

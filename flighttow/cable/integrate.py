@@ -234,4 +234,5 @@ class CableIntegrator:
 
     def report(self) -> dict:
         """JSON-ready step statistics (the implicit integrator's keys)."""
-        return {"integrator": "explicit", "step_s": self.substep_s, "step_reduced": False}
+        return {"integrator": "explicit", "step_s": self.substep_s, "min_step_s": self.substep_s,
+                "reduced_steps": 0, "step_reduced": False}

@@ -82,3 +82,17 @@ def format_table(rows, title: str = "") -> str:
     lines = [title] if title else []
     lines += [f"  {k:<{w}}  {v}" for k, v in rows]
     return "\n".join(lines)
+
+
+def add_numerics_options(p, *, lumping_default: str, integrator_default: str | None = None):
+    """``--lumping`` (and, with ``integrator_default``, ``--integrator``): the cable's numerics
+    (``flighttow.cable.numerics``)."""
+    g = p.add_argument_group("cable numerics")
+    g.add_argument("--lumping", choices=("paper", "centred"), default=lumping_default,
+                   help="mass and drag lumping: the paper's (full segment masses, drag of the segment below) or "
+                        "centred (half segments at the ends, each segment's drag shared by its two nodes)")
+    if integrator_default is not None:
+        g.add_argument("--integrator", choices=("explicit", "implicit"), default=integrator_default,
+                       help="cable time integrator: explicit substeps at the axial wave limit (the reference) or "
+                            "one linearly implicit ROS2 step per caller step")
+    return g

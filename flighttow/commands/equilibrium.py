@@ -6,6 +6,7 @@ from ..specs import check_range
 from .common import (
     add_cable_options,
     add_command,
+    add_numerics_options,
     cable_from_args,
     drogue_altitude_from_args,
     drogue_from_args,
@@ -28,6 +29,7 @@ def register(sub):
     p.add_argument("--radius", type=float, required=True, metavar="M", help="towpoint (aircraft) orbit radius r, m")
     p.add_argument("--omega", type=float, required=True, metavar="RAD_S", help="orbit angular rate omega, rad/s")
     add_cable_options(p)
+    add_numerics_options(p, lumping_default="paper")
     p.add_argument("--stability", action="store_true", help="linearise and report eigenvalues (nondimensional time omega t)")
     p.add_argument("--full-spectrum", action="store_true", help="with --stability: dense eigen-solver over all 6n eigenvalues")
     p.add_argument("--modes", type=int, default=10, metavar="K", help="with --stability: number of least-damped modes reported")
@@ -44,7 +46,7 @@ def run(args) -> dict:
     check_range("modes", args.modes, 1, 1000)
     cable = cable_from_args(args)
     drogue = drogue_from_args(args)
-    eq = solve_equilibrium(cable, drogue, radius, omega, drogue_altitude_from_args(args))
+    eq = solve_equilibrium(cable, drogue, radius, omega, drogue_altitude_from_args(args), lumping=args.lumping)
     out = eq.as_dict()
     out.update(
         diameter_mm=cable.diameter_m * 1e3,
@@ -87,6 +89,7 @@ def table(out: dict) -> str:
         ("top tension [N]", out["top_tension_n"]),
         ("max tension [N]", out["max_tension_n"]),
         ("residual (relative)", f"{out['residual']:.2e}"),
+        ("lumping", out["lumping"]),
     ]
     text = format_table(rows, "Cable equilibrium (rotating frame)")
     for w in out.get("warnings", []):

@@ -30,7 +30,7 @@ from __future__ import annotations
 
 import sys
 
-from .common import add_cable_options, add_command, cable_from_args, drogue_from_args, format_table
+from .common import add_cable_options, add_command, add_numerics_options, cable_from_args, drogue_from_args, format_table
 
 
 def register(sub):
@@ -69,6 +69,7 @@ def register(sub):
                    help="--mavlink speed: 1 real time, 2 twice as fast, 0 as fast as possible")
     o.add_argument("--cable-rate", type=float, default=5.0, metavar="HZ", help="cable shapes per second in the rrd")
     add_cable_options(p)
+    add_numerics_options(p, lumping_default="centred", integrator_default="implicit")
     return p
 
 
@@ -93,6 +94,7 @@ def replay_from_args(args):
 
 def run(args) -> dict:
     """Build the replay from the options, run it (``replay_log``) with a progress bar on a terminal."""
+    from ..cable.numerics import cable_numerics
     from ..records.log_replay import replay_log
 
     desc = replay_from_args(args)
@@ -107,7 +109,10 @@ def run(args) -> dict:
             bar.n = int(100 * f)
             bar.refresh()
     try:
-        return replay_log(desc, progress=progress, warn=_warn).summary
+        with cable_numerics(args.lumping, args.integrator):
+            summary = replay_log(desc, progress=progress, warn=_warn).summary
+        summary.update(lumping=args.lumping, integrator=args.integrator)
+        return summary
     finally:
         if bar is not None:
             bar.close()
@@ -134,6 +139,7 @@ def table(res: dict) -> str:
             ("drogue below towpoint (min), m", res["drogue_below_towpoint_min_m"]),
             ("wall time, s", res["wall_s"]),
         ]
+    rows.append(("cable lumping / integrator", f"{res['lumping']} / {res['integrator']}"))
     for kind, info in res.get("records", {}).items():
         rows.append((f"wrote {kind}", info["path"]))
     for w in res.get("warnings", []):

@@ -48,7 +48,7 @@ left to the transient).
 
 from __future__ import annotations
 
-from .common import add_cable_options, add_command, format_table
+from .common import add_cable_options, add_command, add_numerics_options, format_table
 
 
 def mission_from_args(args):
@@ -67,7 +67,7 @@ def mission_from_args(args):
         drogue_gps_delay_s=args.drogue_gps_delay, drogue_gps_seed=args.drogue_gps_seed, keeper_gain=args.keeper_gain,
         length_m=args.length, diameter_mm=args.diameter_mm, masses=args.masses, material=args.material,
         drogue_mass_kg=args.drogue_mass, drogue_cda_m2=args.drogue_cda, drogue_altitude_m=args.drogue_altitude,
-        out_dir=args.out, records=RecordOptions.from_args(args),
+        out_dir=args.out, records=RecordOptions.from_args(args), lumping=args.lumping, integrator=args.integrator,
     )
 
 
@@ -190,6 +190,7 @@ def table(res: dict) -> str:
             ("simulated, s", res["duration_s"]),
             ("wall, s", res["wall_s"]),
             ("real-time factor", res["realtime_factor"]),
+            ("lumping, integrator", f"{res['lumping']}, {res['integrator']}"),
         ],
         "flighttow simulate" + ("" if res["cable"] else " (no cable)"),
     )
@@ -269,6 +270,7 @@ def register(sub):
     k.add_argument("--keeper-gain", type=float, default=0.3, metavar="K",
                    help="outer-loop gain: fraction of the orbit's mean drogue error removed per orbit (0 holds the designed path)")
     add_cable_options(p, diameter_default=None)
+    add_numerics_options(p, lumping_default="centred", integrator_default="implicit")
     from ..records import add_record_options
 
     add_record_options(p)

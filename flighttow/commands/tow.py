@@ -6,6 +6,7 @@ from ..specs import check_range
 from .common import (
     add_cable_options,
     add_command,
+    add_numerics_options,
     cable_from_args,
     drogue_altitude_from_args,
     drogue_from_args,
@@ -36,9 +37,11 @@ def register(sub):
     p.add_argument("--ramp", type=float, default=None, metavar="S",
                    help="hanging start: time to ramp the orbit rate up from 0 (default one orbit period)")
     p.add_argument("--step", type=float, default=0.02, metavar="S",
-                   help="output/caller step, s (the integrator substeps at the axial stability limit)")
+                   help="output/caller step, s (the explicit integrator substeps at the axial stability limit; the "
+                        "implicit one takes it whole unless its error estimate asks for a split)")
     p.add_argument("--ground", action="store_true", help="ground contact at 0 m for the drogue and the nodes")
     add_cable_options(p, diameter_default=1.0)
+    add_numerics_options(p, lumping_default="centred", integrator_default="implicit")
     p.add_argument("--rrd", metavar="FILE.rrd", help="write the run to a rerun recording")
 
 
@@ -58,6 +61,8 @@ def run(args) -> dict:
         ramp_s=None if args.ramp is None else check_range("ramp", args.ramp, 0, 1e5, unit="s"),
         step_s=check_range("step", args.step, 0, 1.0, lo_open=True, unit="s"),
         ground=args.ground,
+        lumping=args.lumping,
+        integrator=args.integrator,
     )
     out = res.as_dict()
     if args.rrd:
@@ -77,7 +82,9 @@ def table(out: dict) -> str:
         ("simulated [s]", out["sim_s"]),
         ("wall time [s]", out["wall_s"]),
         ("real-time factor", out["realtime_factor"]),
-        ("integrator substep [s]", out["dt_s"]),
+        ("lumping / integrator", f"{out['lumping']} / {out['integrator']}"),
+        ("integrator step [s]", out["dt_s"]),
+        ("steps reduced", out["reduced_steps"]),
         ("drogue radius, last orbit [m]", out["drogue_radius_m"]),
         ("drogue altitude, last orbit [m]", out["drogue_altitude_m"]),
         ("top tension, last orbit [N]", out["top_tension_n"]),

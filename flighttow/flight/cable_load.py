@@ -2,8 +2,9 @@
 
 Exchange per control step (see ``flighttow.flight.cosim``): the loop passes the tow point's
 position and velocity at the start and end of the step (ENU, from JSBSim's state and the lever
-arm); ``CableIntegrator.advance`` substeps the cable at its axial stability limit along the
-cubic Hermite path between them and returns the mean force the top segment exerts on the tow
+arm); the cable integrator (``cable.implicit.make_integrator``: the run's ``cable_numerics``
+integrator, explicit substeps at the axial stability limit or one implicit ROS2 step) advances the
+cable along the cubic Hermite path between them and returns the mean force the top segment exerts on the tow
 point over the step, which the loop applies to the aircraft during the next step. The impulse
 is therefore exact and the lag is one control step (1/60 s by default, against cable dynamics
 slower than 1 Hz except the axial waves, which carry no net impulse).
@@ -37,7 +38,7 @@ import math
 
 import numpy as np
 
-from ..cable.integrate import CableIntegrator
+from ..cable.implicit import make_integrator
 from ..cable.model import CableModel
 from ..equilibrium import CableEquilibrium
 from ..geodesy import rotation_z
@@ -101,13 +102,13 @@ class CableTow:
         self.model = CableModel.from_specs(
             spec_model.cable, spec_model.drogue, wind_enu_m_s,
             wind_shear_exponent=wind_shear_exponent, wind_ref_altitude_m=wind_ref_altitude_m,
-            ground_z_m=0.0 if ground else None,
+            ground_z_m=0.0 if ground else None, lumping=spec_model.lumping,
         )
         self.breaking_tension_n = spec_model.cable.breaking_tension_n if stop_at_breaking else math.inf
         self.centre = centre
         self.direction = direction
         self._placed = False
-        self.integ = CableIntegrator(self.model, pos, vel, check_slack=False)
+        self.integ = make_integrator(self.model, pos, vel, check_slack=False)  # numerics.default_integrator()
         self.force_enu_n = np.asarray(force_enu_n, dtype=float)
         self.node_dt_s = 1.0 / node_rate_hz if node_rate_hz > 0 else math.inf
         self._next_node_t = 0.0

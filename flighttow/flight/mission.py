@@ -36,6 +36,7 @@ import time
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
+from ..cable.numerics import RUN_DEFAULTS, cable_numerics, check_integrator, check_lumping
 from ..records import RecordOptions
 from ..specs import AircraftSpec, CableSpec, DrogueSpec, aircraft, check_range, check_wind, material
 
@@ -65,6 +66,11 @@ class Mission:
     starts on that periodic state, and an outer loop on a drogue GPS (``drogue_gps_*``: rate Hz,
     1-sigma noise m, delay s, seed) trims the centre and altitude once per orbit with
     ``keeper_gain``.
+
+    Cable numerics (``flighttow.cable.numerics``): ``lumping`` ("centred" by default; "paper") and
+    ``integrator`` ("implicit" by default; "explicit") for everything the flight builds from the
+    cable (start state, predictions, periodic state, tow load); the default orbit's design stays
+    the paper's (paper lumping), as ``optimize`` computes it.
     """
 
     aircraft: str
@@ -104,6 +110,8 @@ class Mission:
     out_dir: str | None = None
     records: RecordOptions = field(default_factory=RecordOptions)
     plots: bool = True
+    lumping: str = RUN_DEFAULTS["lumping"]
+    integrator: str = RUN_DEFAULTS["integrator"]
 
     def __post_init__(self):
         from .cosim import TURBULENCE
@@ -131,6 +139,8 @@ class Mission:
             object.__setattr__(self, "kick_m", check_range("kick", self.kick_m, 0.0, 1000.0, unit="m"))
             if not self.cable:
                 raise ValueError("kick: --kick needs the cable (drop --no-cable)")
+        check_lumping(self.lumping)
+        check_integrator(self.integrator)
         if self.start not in START_MODES:
             raise ValueError(f"start = {self.start!r} is unknown: choose one of {', '.join(START_MODES)}")
         if self.start == "straight":
@@ -225,6 +235,7 @@ class MissionResult:
     files: dict = field(default_factory=dict)
     records: dict = field(default_factory=dict)
     wall_s: float = 0.0
+    cable_integrator: dict | None = None
 
     def flown(self, quantity: str):
         """The flown steady value of a table row, e.g. ``flown("tow_tension_n")``."""
@@ -255,7 +266,11 @@ class MissionResult:
             "deviations": self.deviations,
             "files": self.files,
             "records": self.records,
+            "lumping": self.mission.lumping,
+            "integrator": self.mission.integrator,
         })
+        if self.cable_integrator is not None:
+            out["cable_integrator"] = self.cable_integrator
         return out
 
 
@@ -267,7 +282,8 @@ def _orbit(m: Mission, template: CableSpec, drogue: DrogueSpec) -> dict:
         return {"radius_m": m.radius_m, "omega_rad_s": m.omega_rad_s, "altitude_m": m.altitude_m,
                 "diameter_mm": m.diameter_mm if m.diameter_mm is not None else 1.0,
                 "drogue_altitude_m": m.drogue_altitude_m, "source": "command line"}
-    orb = default_orbit(m.aircraft_spec.name, m.limit_margin, template, drogue)
+    with cable_numerics(lumping="paper"):  # the paper's optimum, as ``optimize`` gives it
+        orb = default_orbit(m.aircraft_spec.name, m.limit_margin, template, drogue)
     for key, val in (("radius_m", m.radius_m), ("omega_rad_s", m.omega_rad_s), ("altitude_m", m.altitude_m)):
         if val is not None:
             orb[key] = val
@@ -441,6 +457,12 @@ def _station_summary(ac, comp, keeper, setup, res, design_s) -> dict:
 
 
 def fly_mission(mission: Mission, *, progress=None, log=None) -> MissionResult:
+    """Fly ``mission`` with its cable numerics (``Mission.lumping``/``integrator``); see ``_fly_mission``."""
+    with cable_numerics(mission.lumping, mission.integrator):
+        return _fly_mission(mission, progress=progress, log=log)
+
+
+def _fly_mission(mission: Mission, *, progress=None, log=None) -> MissionResult:
     """Fly ``mission`` and validate what it settled to; returns a ``MissionResult``.
 
     Raises ValueError (naming the option) for an orbit or start the models refuse, before the
@@ -462,6 +484,7 @@ def fly_mission(mission: Mission, *, progress=None, log=None) -> MissionResult:
     t0 = time.perf_counter()
     rec, live = _fly(m, setup, load, progress, keeper)
     wall = time.perf_counter() - t0
+    integ = getattr(load, "integ", None)
     out_dir = m.output_dir
     out_dir.mkdir(parents=True, exist_ok=True)
     t_from = _window_start(m, rec, setup)
@@ -527,4 +550,5 @@ def fly_mission(mission: Mission, *, progress=None, log=None) -> MissionResult:
         "altitude_max_m": sv["altitude_dev_m"], "airspeed_max_m_s": sv["airspeed_dev_m_s"],
     }
     res.files = {"record": str(rec_path), "plots": plots}
+    res.cable_integrator = integ.report() if integ is not None else None
     return res

@@ -5,7 +5,7 @@ records):
 
 * ``replay_cable(local, cable, drogue, ...)``: the towpoint follows the C2 spline
   (``track.SmoothTrack``) through the track's towpoint positions; every ``step_s`` the
-  integrator (``cable.integrate.CableIntegrator``) advances with the spline's position and
+  integrator (``cable.implicit.make_integrator``: the run's ``cable_numerics``) advances with the spline's position and
   velocity at both ends of the step (its cubic Hermite towpoint then matches the spline to
   O(step^4)). Start: the cable hanging at rest below the first towpoint (``"hanging"``), the
   rotating-frame equilibrium of the fitted orbit (``"equilibrium"``, see ``equilibrium_start``),
@@ -29,7 +29,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..cable.integrate import CableIntegrator
+from ..cable.implicit import make_integrator
 from ..cable.model import CableModel, hanging_positions
 from ..errors import SimulationError, SolverError
 from .track import LocalTrack, SmoothTrack, fit_circle, interp_angles
@@ -165,7 +165,7 @@ def replay_cable(local: LocalTrack, cable, drogue, *, step_s: float = 0.05, star
         pos, vel = hanging_positions(model, p[0]), None
     # a slack cable is physics in a replay (the aircraft may sink faster than the drogue falls):
     # the integrator's slack-as-divergence check is off; the slack fraction is reported instead
-    integ = CableIntegrator(model, pos, vel, t0=t0, check_slack=False)
+    integ = make_integrator(model, pos, vel, t0=t0, check_slack=False)  # numerics.default_integrator()
     slack = np.zeros(n_steps + 1)
     drg = np.empty((n_steps + 1, 3))
     frc = np.empty((n_steps + 1, 3))
@@ -194,6 +194,8 @@ def replay_cable(local: LocalTrack, cable, drogue, *, step_s: float = 0.05, star
     frc[0] = frc[1] if n_steps >= 1 else 0.0
     info["slack_fraction_max"] = float(slack.max())
     info["slack_time_s"] = float(step_s * np.count_nonzero(slack > 0.5))
+    info["lumping"] = model.lumping
+    info["cable_integrator"] = integ.report()
     return ReplayResult(
         t_s=t, towpoint_enu_m=p, towpoint_vel_enu_m_s=v, drogue_enu_m=drg, force_enu_n=frc,
         t_nodes_s=np.array(t_nodes), nodes_enu_m=np.array(nodes), wall_s=time.perf_counter() - wall0,
