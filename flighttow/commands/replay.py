@@ -139,7 +139,7 @@ def table(res: dict) -> str:
             ("drogue below towpoint (min), m", res["drogue_below_towpoint_min_m"]),
             ("wall time, s", res["wall_s"]),
         ]
-    rows.append(("cable lumping / integrator", f"{res['lumping']} / {res['integrator']}"))
+        rows.append(("lumping, integrator", f"{res['lumping']}, {res['integrator']}"))
     for kind, info in res.get("records", {}).items():
         rows.append((f"wrote {kind}", info["path"]))
     for w in res.get("warnings", []):
