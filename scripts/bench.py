@@ -14,7 +14,12 @@ at 0 m). For every n it times
   takes the dense path, reported as such) and the full dense spectrum (``eigs="full"``;
   ``--quick`` skips it at n >= 1000);
 * the ``tow`` real-time factor: ``simulate_tow`` from the equilibrium start (0.02 s caller
-  steps, substeps at 0.9 x the axial limit L_s / c);
+  steps) for both lumpings and both integrators (issue 12): ``explicit`` substeps at 0.9 x the
+  axial limit L_s / c, ``implicit`` one ROS2 step of 0.02 s; the "tow xRT" column and the old
+  ratio are the paper lumping with the explicit integrator, "C/impl ratio" the centred lumping
+  with the implicit one against MoorDyn;
+* the "top segment" row (``bench_top_segment``): the implicit tow at n = 200 with a 1.5 m top
+  segment against the uniform 15 m one;
 * where ``moordyn`` (MoorDyn v2, the optional ``bench`` extra) is importable, the same tow in
   MoorDyn in the same process: RK4 at its largest stable step (1.9 ms at 15 m segments,
   scaled with the segment length), the coupled towpoint moved on the circle every 0.02 s,
@@ -95,7 +100,13 @@ the caller's step of ``simulate_tow`` too."""
 MOORDYN_CN, MOORDYN_CT, MOORDYN_RHO = 1.2, 0.038, 1.225
 """Constant drag law of the MoorDyn run (normal, tangential coefficient; air density)."""
 
+COMBOS = (("paper", "explicit"), ("centred", "explicit"), ("paper", "implicit"), ("centred", "implicit"))
+"""(lumping, integrator) pairs of the tow rows (issue 12)."""
+
 TARGETS = {
+    "tow_implicit_vs_moordyn_min": 10.0,
+    "tow_implicit_n1000_realtime_min": 50.0,
+    "top_segment_cost_ratio_max": 1.0,
     "periodic_s_max": 10.0,
     "equilibrium_ms_max": 50.0,
     "jacobian_plus_eigs20_s_max": 0.3,
@@ -175,30 +186,43 @@ def bench_size(n: int, *, full: bool, tow_s: float, moordyn_s: float, repeats: i
     else:
         row["full_spectrum_s"] = None
 
-    # tow real-time factor (equilibrium start; the loop's wall time only), interleaved with the
-    # MoorDyn run of the same case; best of ``repeats`` rounds each (robust to other load)
-    simulate_tow(cable, DROGUE, RADIUS_M, OMEGA_RAD_S, 0.1, start="equilibrium", progress=False)  # JIT warm-up
+    # tow real-time factor (equilibrium start; the loop's wall time only) for each lumping and
+    # integrator, interleaved with the MoorDyn run of the same case; best of ``repeats`` rounds
+    # each (robust to other load)
+    for lumping, integrator in COMBOS:  # JIT warm-up
+        simulate_tow(cable, DROGUE, RADIUS_M, OMEGA_RAD_S, 0.1, start="equilibrium", progress=False,
+                     lumping=lumping, integrator=integrator)
     md = moordyn_runner(cable) if moordyn_s > 0 else None
-    tow_best, md_best = None, None
+    tow_best, md_best = {}, None
     for _ in range(repeats):
-        res = simulate_tow(cable, DROGUE, RADIUS_M, OMEGA_RAD_S, tow_s, start="equilibrium", progress=False)
-        if tow_best is None or res.wall_s < tow_best.wall_s:
-            tow_best = res
+        for combo in COMBOS:
+            res = simulate_tow(cable, DROGUE, RADIUS_M, OMEGA_RAD_S, tow_s, start="equilibrium", progress=False,
+                               lumping=combo[0], integrator=combo[1])
+            if combo not in tow_best or res.wall_s < tow_best[combo].wall_s:
+                tow_best[combo] = res
         if md is not None:
             run = md(moordyn_s)
             if md_best is None or run.realtime_factor > md_best.realtime_factor:
                 md_best = run
-    res = tow_best
+    for (lumping, integrator), res in tow_best.items():
+        key = f"tow_{lumping}_{integrator}"
+        row[f"{key}_realtime_factor"] = res.sim_s / res.wall_s
+        row[f"{key}_step_ms"] = 1e3 * res.dt_s
+        row[f"{key}_reduced_steps"] = res.extra.get("reduced_steps")
+        row[f"{key}_top_tension_n"] = res.top_tension_n
+        row[f"{key}_drogue_radius_m"] = res.drogue_radius_m
+        log(f"  n={n}: tow {lumping}/{integrator} {row[f'{key}_realtime_factor']:.1f}x real time "
+            f"({res.sim_s:g} s in {res.wall_s:.2f} s, step {1e3 * res.dt_s:.2f} ms, best of {repeats})")
+    res = tow_best[("paper", "explicit")]  # the issue-2 row (today's defaults before issue 12)
     row["tow_sim_s"] = res.sim_s
     row["tow_wall_s"] = res.wall_s
     row["tow_realtime_factor"] = res.sim_s / res.wall_s
     row["tow_substep_ms"] = 1e3 * res.dt_s
     row["tow_drogue_radius_m"] = res.drogue_radius_m
-    log(f"  n={n}: tow {row['tow_realtime_factor']:.1f}x real time ({res.sim_s:g} s in {res.wall_s:.2f} s, "
-        f"best of {repeats})")
     if md_best is None:
         row["moordyn_realtime_factor"] = None
         row["speed_ratio_vs_moordyn"] = None
+        row["implicit_speed_ratio_vs_moordyn"] = None
     else:
         row["moordyn_realtime_factor"] = md_best.realtime_factor
         row["moordyn_sim_s"] = md_best.sim_s
@@ -207,6 +231,8 @@ def bench_size(n: int, *, full: bool, tow_s: float, moordyn_s: float, repeats: i
         row["moordyn_scheme"] = "RK4"
         row["moordyn_coupling_ms"] = 1e3 * MOORDYN_COUPLING_S
         row["speed_ratio_vs_moordyn"] = row["tow_realtime_factor"] / row["moordyn_realtime_factor"]
+        row["implicit_speed_ratio_vs_moordyn"] = (row["tow_centred_implicit_realtime_factor"]
+                                                  / row["moordyn_realtime_factor"])
         log(f"  n={n}: MoorDyn RK4 {md_best.realtime_factor:.1f}x real time ({md_best.sim_s:g} s in "
             f"{md_best.wall_s:.2f} s, dt {1e3 * md_best.dt_s:.2f} ms, best of {repeats})")
     return row
@@ -292,8 +318,12 @@ def table(rows: list[dict]) -> str:
         ("jac+eig s", "jacobian_plus_eigs20_ms", ".3f"),
         ("full s", "full_spectrum_s", ".2f"),
         ("tow xRT", "tow_realtime_factor", ".1f"),
+        ("C/expl xRT", "tow_centred_explicit_realtime_factor", ".1f"),
+        ("P/impl xRT", "tow_paper_implicit_realtime_factor", ".1f"),
+        ("C/impl xRT", "tow_centred_implicit_realtime_factor", ".1f"),
         ("MoorDyn xRT", "moordyn_realtime_factor", ".1f"),
         ("ratio", "speed_ratio_vs_moordyn", ".1f"),
+        ("C/impl ratio", "implicit_speed_ratio_vs_moordyn", ".1f"),
     ]
     head = " ".join(f"{c[0]:>12}" for c in cols)
     lines = [head, "-" * len(head)]
@@ -308,9 +338,78 @@ def table(rows: list[dict]) -> str:
     return "\n".join(lines)
 
 
-def check_targets(rows: list[dict], periodic: dict | None = None) -> dict:
+def bench_top_segment(*, tow_s: float, repeats: int, log) -> dict:
+    """The implicit tow (centred lumping) of a 201-mass cable whose top segment is 15 m (uniform,
+    3015 m, from its equilibrium) or 1.5 m (a winch's short top segment: the n = 200 equilibrium
+    shifted 1.5 m down its top segment with a node inserted 1.5 m below the towpoint), wall times
+    interleaved, best of ``repeats``. The explicit integrator's substep would shrink 10x with the
+    shortest segment (0.9 L_min / c): given, not run."""
+    from dataclasses import replace
+
+    from flighttow.cable.implicit import ImplicitCableIntegrator
+    from flighttow.tow import CircularTowpoint
+
+    base = cable_spec(200)
+    ls, rho_a = base.segment_length_m, base.mass_per_length_kg_m
+    long_cable = replace(base, length_m=base.length_m + ls, n_masses=201)
+    steps = int(round(tow_s / 0.02))
+
+    def setup(top_m):
+        if top_m == ls:
+            eq = solve_equilibrium(long_cable, DROGUE, RADIUS_M, OMEGA_RAD_S, lumping="centred")
+            return eq, ImplicitCableIntegrator(eq.model, *eq.inertial_state(0.0))
+        eq = solve_equilibrium(base, DROGUE, RADIUS_M, OMEGA_RAD_S, lumping="centred")
+        pos, vel = eq.inertial_state(0.0)
+        tow = eq.towpoint_rot_m  # theta = 0: the rotating and inertial frames coincide
+        u = (tow - pos[-1]) / np.linalg.norm(tow - pos[-1])
+        stretch = 1.0 + eq.top_tension_n / base.ea_n
+        pos = pos - u * top_m * stretch
+        new = tow - u * top_m * stretch
+        vel_new = eq.omega_rad_s * np.array([-new[1], new[0], 0.0])
+        model = CableModel.from_specs(long_cable, DROGUE, lumping="centred")
+        integ = ImplicitCableIntegrator(model, np.vstack([pos, new]), np.vstack([vel, vel_new]))
+        integ.segment_lengths_m[-1] = top_m
+        integ.mass_kg[-1] = rho_a * 0.5 * (ls + top_m)
+        return eq, integ
+
+    def run(top_m):
+        eq, integ = setup(top_m)
+        tp = CircularTowpoint(RADIUS_M, OMEGA_RAD_S, eq.towpoint_altitude_m)
+        states = [tp.state(k * 0.02)[:2] for k in range(steps + 1)]
+        t0 = time.perf_counter()
+        for k in range(steps):
+            integ.advance(0.02, *states[k], *states[k + 1])
+        return time.perf_counter() - t0, integ
+
+    best = {ls: math.inf, 1.5: math.inf}
+    info = {}
+    for _ in range(repeats):
+        for top in best:
+            wall, integ = run(top)
+            best[top] = min(best[top], wall)
+            info[top] = integ.report()
+            info[top]["top_tension_n"] = float(integ.tensions_n[-1])
+    row = {"n": 201, "tow_s": tow_s, "wall_s_top_15m": best[ls], "wall_s_top_1p5m": best[1.5],
+           "cost_ratio_1p5_vs_15": best[1.5] / best[ls], "integrator_15m": info[ls], "integrator_1p5m": info[1.5],
+           "explicit_substep_ms_top_15m": 1e3 * 0.9 * ls / base.material.wave_speed_m_s,
+           "explicit_substep_ms_top_1p5m": 1e3 * 0.9 * 1.5 / base.material.wave_speed_m_s}
+    log(f"  top segment 1.5 m vs 15 m (implicit, {tow_s:g} s): {best[1.5]:.3f} s vs {best[ls]:.3f} s "
+        f"(ratio {row['cost_ratio_1p5_vs_15']:.2f}; reduced steps {info[1.5]['reduced_steps']})")
+    return row
+
+
+def check_targets(rows: list[dict], periodic: dict | None = None, top: dict | None = None) -> dict:
     """The issue's speed targets at n = 200 (None where not measured)."""
     out = {}
+    if top:
+        out["top_segment_cost_ratio"] = {"value": top["cost_ratio_1p5_vs_15"],
+                                         "max": TARGETS["top_segment_cost_ratio_max"],
+                                         "ok": top["cost_ratio_1p5_vs_15"] <= TARGETS["top_segment_cost_ratio_max"]}
+    r1000 = next((r for r in rows if r["n"] == 1000), None)
+    if r1000 is not None:
+        v = r1000.get("tow_centred_implicit_realtime_factor")
+        out["tow_implicit_n1000_realtime"] = {"value": v, "min": TARGETS["tow_implicit_n1000_realtime_min"],
+                                              "ok": None if v is None else v >= TARGETS["tow_implicit_n1000_realtime_min"]}
     if periodic:
         out["periodic_s"] = {"value": periodic["periodic_s"], "max": TARGETS["periodic_s_max"],
                              "ok": periodic["periodic_s"] <= TARGETS["periodic_s_max"]}
@@ -326,6 +425,10 @@ def check_targets(rows: list[dict], periodic: dict | None = None) -> dict:
                                    "ok": r["jacobian_plus_eigs20_ms"] / 1e3 <= TARGETS["jacobian_plus_eigs20_s_max"]},
         "tow_speed_vs_moordyn": {"value": ratio, "min": TARGETS["tow_speed_vs_moordyn_min"],
                                  "ok": None if ratio is None else ratio >= TARGETS["tow_speed_vs_moordyn_min"]},
+        "tow_implicit_vs_moordyn": {"value": r.get("implicit_speed_ratio_vs_moordyn"),
+                                    "min": TARGETS["tow_implicit_vs_moordyn_min"],
+                                    "ok": None if r.get("implicit_speed_ratio_vs_moordyn") is None else
+                                    r["implicit_speed_ratio_vs_moordyn"] >= TARGETS["tow_implicit_vs_moordyn_min"]},
     }
 
 
@@ -374,6 +477,8 @@ def main(argv=None) -> int:
         # MoorDyn at n = 1000 runs near real time: keep its run short
         md_s = 0.0 if (args.no_moordyn or md_version is None) else (min(tow_s, 5.0 if args.quick else 20.0) if n >= 1000 else tow_s)
         rows.append(bench_size(n, full=full, tow_s=tow_s, moordyn_s=md_s, repeats=args.repeats, log=log))
+    log("top segment 1.5 m vs 15 m, n = 200 ...")
+    top = bench_top_segment(tow_s=tow_s, repeats=args.repeats, log=log)
     periodic = None
     if not args.no_periodic:
         log("periodic state, n = 200 ...")
@@ -399,7 +504,8 @@ def main(argv=None) -> int:
         "total_s": total,
         "rows": rows,
         "periodic": periodic,
-        "targets_n200": check_targets(rows, periodic),
+        "top_segment": top,
+        "targets_n200": check_targets(rows, periodic, top),
     }
     print(table(rows))
     if periodic is not None:
@@ -409,6 +515,8 @@ def main(argv=None) -> int:
         print(f"periodic n=200: {p['periodic_s']:.2f} s (anderson, levels {p['anderson']['levels']}: "
               f"{p['anderson']['level_period_maps']} period maps; one n=200 period {1e3 * p['period_map_s']:.0f} ms"
               f"{extra}); Floquet 4 multipliers {p['floquet_s']:.2f} s")
+    print(f"top segment n=201 implicit: 1.5 m {top['wall_s_top_1p5m']:.3f} s vs 15 m {top['wall_s_top_15m']:.3f} s "
+          f"for {top['tow_s']:g} s (ratio {top['cost_ratio_1p5_vs_15']:.2f})")
     for name, t in result["targets_n200"].items():
         bound = f"<= {t['max']}" if "max" in t else f">= {t['min']}"
         print(f"target n=200 {name}: {_fmt(t['value'], '.3g')} ({bound}) -> "
