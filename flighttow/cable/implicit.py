@@ -413,6 +413,14 @@ def _time_rate(cdiag, coff, kground, mass, tow_v, tow_a, jerk, out):
         out[k, 2] -= kground[k] * tow_v[2] / mass[k]
 
 
+@njit(cache=True, inline="always")
+def _seg_pull(p_top, tow, t, i):
+    """Component i of the top segment's pull T u on the cable (u from the top node to the towpoint)."""
+    dx, dy, dz = tow[0] - p_top[0], tow[1] - p_top[1], tow[2] - p_top[2]
+    d = (dx, dy, dz)
+    return t * d[i] / math.sqrt(dx * dx + dy * dy + dz * dz)
+
+
 @njit(cache=True)
 def ros2_step(pos, vel, s0, h, dt, p0, v0, p1, v1, wind, z_ref, shear, z_ground, mass, seg_len, ea, diam, cda, g,
               ground_z, law, cn0, ct0, rho_tab, sound_tab, lump, tol_p, tol_v, tension, pull, work, started):
@@ -440,10 +448,8 @@ def ros2_step(pos, vel, s0, h, dt, p0, v0, p1, v1, wind, z_ref, shear, z_ground,
     if not started:
         _evaluate(pos, vel, s0, dt, p0, v0, p1, v1, *args, force, ten0, kseg, cdiag, coff, kground, True, vair, tva, pa,
                   ext_a)
-    momentum0 = np.zeros(3)
-    for k in range(n):
-        for i in range(3):
-            momentum0[i] += mass[k] * vel[k, i]
+    ps_top_a = pos[n - 1].copy()
+    ten_top_a = ten0[n - 1]
     factor(mass, kseg, cdiag, coff, kground, gh, dinv, off)
     # towpoint-relative coordinates q = p - p_tow(t), w = v - v_tow(t): the towpoint's motion
     # enters as the body force -m a_tow, not through the stiff top spring
@@ -474,20 +480,23 @@ def ros2_step(pos, vel, s0, h, dt, p0, v0, p1, v1, wind, z_ref, shear, z_ground,
             ep += (0.5 * h * (kp1[k, i] + kp2[k, i])) ** 2
             ev += (0.5 * h * (kv1[k, i] + kv2[k, i])) ** 2
         err = max(err, math.sqrt(ep) / (tol_p * seg_len[k]), math.sqrt(ev) / tol_v)
-    # the force on the towpoint: the impulse the step gave the cable through the top segment,
-    # total momentum change minus the external forces (trapezoid), both smooth in time (the top
-    # segment's own tension carries the quasi-static error of the stiff axial modes); plus, for
-    # the centred lumping, the towpoint's half segment (trapezoid)
+    # the force on the towpoint: the impulse this step gave the cable through the top segment.
+    # Summing the stage equations over the nodes (the internal springs cancel), the step's
+    # momentum change is h times the trapezoid of the forces at y_n and y* = y_n + h k1 plus the
+    # linear-implicit corrections; the top spring's share is
+    #   (T u(y_n) + T u(y*)) / 2 - gamma h K_top (kp1 + kp2)_top / 2,
+    # which transfers to the aircraft exactly the impulse the cable received (as the explicit
+    # integrator's substep mean does); plus, centred, the towpoint's half segment (trapezoid)
+    seg = np.empty(3)
+    for i in range(3):
+        seg[i] = 0.5 * (_seg_pull(ps_top_a, ta, ten_top_a, i) + _seg_pull(qs[n - 1], tb, tension[n - 1], i))
+        for j in range(3):
+            seg[i] -= 0.5 * gh * kseg[n - 1, i, j] * (kp1[n - 1, j] + kp2[n - 1, j])
     extra0 = pa.copy()
-    ext0 = ext_a.copy()
     _evaluate(pos, vel, sb, dt, p0, v0, p1, v1, *args, force, ten0, kseg, cdiag, coff, kground, True, vair, tva, pa,
               ext_a)
     for i in range(3):
-        momentum1 = 0.0
-        for k in range(n):
-            momentum1 += mass[k] * vel[k, i]
-        seg_pull = (momentum1 - momentum0[i]) / h - 0.5 * (ext0[i] + ext_a[i])
-        pull[i] = -seg_pull + 0.5 * (extra0[i] + pa[i])
+        pull[i] = -seg[i] + 0.5 * (extra0[i] + pa[i])
     tension[:] = ten0
     return err
 

@@ -8,7 +8,10 @@ We fit the complex signal z(t) = (x + i y)_rot - mean over the last stretch with
     z(t) = a exp((sigma + i w) (t - t0)) + b exp((sigma + i w') (t - t0))
 by nonlinear least squares on [t_kick + T_skip, t_end] (T_skip = 1/4 of the window, letting the
 faster modes decay), starting from the least-damped eigenvalue's frequency. Compared: sigma
-with Re(lambda_1) omega (dimensional, 1/s) and w with Im(lambda_1) omega.
+with Re(lambda_1) omega (dimensional, 1/s) and w with Im(lambda_1) omega. lambda_1 is the
+least-damped mode below half the top axial frequency, c / L_s: the centred lumping's zig-zag
+axial modes near 2 c / L_s (node-to-node alternation, which the segment-mean drag does not damp)
+are nearly undamped and would otherwise come first; the drogue's response carries none of them.
 """
 
 from __future__ import annotations
@@ -56,9 +59,11 @@ def compare_kick(rec, load, eq, kick_m: float) -> dict:
     """Fit the post-kick drogue response in ``rec`` and compare with the stability of ``eq``."""
     from ..stability import stability_of
 
-    st = stability_of(eq, n_modes=6)
+    st = stability_of(eq, n_modes=60)
     w = eq.omega_rad_s
-    lam = st.modes[0].eigenvalue_nd * w
+    c = eq.model.cable
+    modes = [m for m in st.modes if m.frequency_nd < c.material.wave_speed_m_s / c.segment_length_m / w] or st.modes
+    lam = modes[0].eigenvalue_nd * w
     t_kick = load.kicked_at_s
     if t_kick is None:
         raise ValueError("kick: the kick time is after the end of the flight")
@@ -75,8 +80,8 @@ def compare_kick(rec, load, eq, kick_m: float) -> dict:
         "fit_relative_rms": rel_rms,
         "predicted_decay_rate_1_s": float(lam.real),
         "predicted_frequency_rad_s": float(abs(lam.imag)),
-        "predicted_eigenvalue_nd": [float(st.modes[0].eigenvalue_nd.real), float(st.modes[0].eigenvalue_nd.imag)],
+        "predicted_eigenvalue_nd": [float(modes[0].eigenvalue_nd.real), float(modes[0].eigenvalue_nd.imag)],
         "decay_rate_rel_error": float(sigma / lam.real - 1.0),
         "time_constant_s": float(-1.0 / lam.real),
-        "second_mode_nd": [float(st.modes[1].eigenvalue_nd.real), float(st.modes[1].eigenvalue_nd.imag)],
+        "second_mode_nd": [float(modes[1].eigenvalue_nd.real), float(modes[1].eigenvalue_nd.imag)] if len(modes) > 1 else None,
     }
