@@ -19,6 +19,17 @@ march continues node by node (Eq. 36),
 until the last segment ends at the towpoint. A slack (zero-tension) segment ends the march with
 an error, as a compression-free cable cannot hold that state.
 
+Centred lumping (``march_centred_kernel``, issue 12): node k's balance holds half the drag of
+the segments below and above it, the latter depending on the unknown T_k through the segment's
+orientation and its upper end (midpoint velocity omega z x p_mid, air at the midpoint), so
+
+    T_k = T_{k-1} + m_k a_k - F^g_k - F^a_{k-1} / 2 - F^a_k(T_k) / 2
+
+is solved per node by fixed-point iteration (|dT| <= 1e-13 |T|, at most 200 sweeps: the drag
+of half a segment is small against the tension). The march ends at the towpoint's half node:
+the pull the aircraft applies, T_{n-1} + (m_{n-1}/2)(a_tow + g z) - F^a_{n-1} / 2, is
+``CableEquilibrium.pull_rot_n`` (``tension_rot_n`` and ``top_tension_n`` report it).
+
 Shooting
 --------
 The problem is axisymmetric, so the drogue is placed at (rho_d, 0, z_d) and rho_d is found by
@@ -32,7 +43,8 @@ As the paper does, the state is substituted into the dynamic model (``rhs_rotati
 relative velocities): the largest node acceleration divided by the largest force-per-mass term
 is the ``residual`` (1e-10 is typical; the tests require < 1e-8).
 
-Tests: tests/test_equilibrium.py — the elastic catenary limit (omega -> 0, no aerodynamics), the
+Tests: tests/test_lumping.py (the centred march: second-order convergence, residual in the
+dynamic model), tests/test_equilibrium.py — the elastic catenary limit (omega -> 0, no aerodynamics), the
 whirling-string / conical-pendulum limit (no aerodynamics), a time integration to rest in the
 rotating frame, the residual bound, and Table 3 of the paper (tests/test_paper_table3.py).
 """

@@ -8,6 +8,10 @@ omega about +z). From a hanging start the orbit rate ramps up smoothly,
 so the towpoint starts at rest; from the equilibrium start the rate is omega from t = 0 and
 the cable starts in the rotating-frame equilibrium shape moved into the inertial frame.
 
+Cable numerics: ``lumping`` and ``integrator`` (``flighttow.cable.numerics``; the ``tow`` command
+uses the centred lumping and the implicit integrator unless told otherwise); the result's JSON
+says which, with the implicit integrator's step report (``step_s``, ``reduced_steps``).
+
 Reported steady values are means over the last whole orbit: the drogue's horizontal distance
 from the orbit axis and the top tension. The test (tests/test_tow.py) checks that a hanging
 start settles to the equilibrium's drogue radius (within 5 %) and that the equilibrium start

@@ -153,13 +153,14 @@ def bench_size(n: int, *, full: bool, tow_s: float, moordyn_s: float, repeats: i
     acc = np.empty_like(pos)
     ten = np.empty(n)
     tow = np.ascontiguousarray(eq.towpoint_rot_m)
+    tow_vel = np.zeros(3)
     params = model.params()
     wind = model.wind_params()
     row["rhs_rotating_kernel_us"] = 1e6 * best_time(
         lambda: rhs_rotating_kernel(pos, vel, tow, OMEGA_RAD_S, *params, acc, ten), min_s=0.05
     )
     row["rhs_inertial_kernel_us"] = 1e6 * best_time(
-        lambda: rhs_inertial_kernel(pos, vel, tow, *wind, *params, acc, ten), min_s=0.05
+        lambda: rhs_inertial_kernel(pos, vel, tow, *wind, *params, acc, ten, tow_vel), min_s=0.05
     )
     row["rhs_rotating_wrapper_us"] = 1e6 * best_time(lambda: rhs_rotating(model, x0, OMEGA_RAD_S, tow), min_s=0.05)
     log(f"  n={n}: rhs {row['rhs_rotating_kernel_us']:.2f} us")

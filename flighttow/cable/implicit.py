@@ -32,12 +32,19 @@ estimate, max over nodes of |e_p| / (tol_p L_s,k) and |e_v| / tol_v, is at most 
 finite and the divergence checks of ``integrate.check_state`` pass; otherwise it is split into
 2, 4, ... 2^10 substeps (the towpoint on the same cubic Hermite curve as the explicit integrator).
 ``substeps`` reports the split of the last step and ``reduced_steps`` how many caller steps were
-split. The force returned on the towpoint is the impulse the step gave the cable through the top
-segment, (sum m_k v_k at the end - at the start) / h minus the trapezoid mean of the external
-forces (gravity, aerodynamics, ground), plus the trapezoid mean of the towpoint's own half
-segment (centred lumping): the cable's momentum is smooth in time, whereas the top segment's
-tension at the end of a step carries the quasi-static error of the stiff axial modes (0.6 % at a
-0.02 s step on the light baseline, against 0.0x % for this impulse; docs/bench.md).
+split. The step is taken in towpoint-relative coordinates q = p - p_tow(t), w = v - v_tow(t):
+the towpoint's motion then enters as the body force -m a_tow (non-stiff) instead of through the
+stiff top spring, whose quasi-static offset would otherwise carry an O(h^2 a_tow) error times
+EA / L_s (+0.6 % top tension at 0.02 s on the light baseline); f_t is then
+((C a_tow + K_ground v_tow) / m - jerk) in the velocity rows.
+
+Force on the towpoint: the impulse the step gave the cable through the top spring. Summing the
+stage equations over the nodes (the internal springs cancel), the top spring's share of the
+momentum change is h [(T u(y_n) + T u(y*)) / 2 - gamma h K_top (kp1 + kp2)_top / 2],
+y* = y_n + h k1, so the aircraft receives exactly the impulse the cable did (as the explicit
+integrator's substep mean gives it); plus, centred, the trapezoid of the towpoint's half segment.
+Measured against the explicit pull: 0.02 % (light baseline, 0.02 s steps), 0.05 % (Orion's orbit,
+1/60 s) (docs/bench.md).
 
 Tests: tests/test_implicit.py (forces equal ``cable_forces`` for both lumpings, the analytic
 Jacobian against central differences, the block solver against a dense solve, second-order
@@ -89,11 +96,13 @@ def _drag_jac(vx, vy, vz, ux, uy, uz, rho, sound, diam, length, law, cn0, ct0, o
 
 
 @njit(cache=True, inline="always")
-def _spring(dx, dy, dz, ls, ea, kout):
-    """Tension, unit vector and stiffness dT/dq (3,3) of a segment with chord (dx, dy, dz)."""
+def _spring(dx, dy, dz, ls, ea, kout, jac):
+    """Tension, unit vector and (with ``jac``) stiffness dT/dq (3,3) of a segment with chord (dx, dy, dz)."""
     l = math.sqrt(dx * dx + dy * dy + dz * dz)
     ux, uy, uz = dx / l, dy / l, dz / l
     t = ea / ls * (l - ls)
+    if not jac:
+        return max(t, 0.0), ux, uy, uz
     if t <= 0.0:
         for i in range(3):
             for j in range(3):
@@ -136,7 +145,7 @@ def forces_jacobian(pos, vair, tow, tow_vair, mass, seg_len, ea, diam, cda, g, g
         else:
             qx, qy, qz = pos[k + 1, 0], pos[k + 1, 1], pos[k + 1, 2]
             wx, wy, wz = vair[k + 1, 0], vair[k + 1, 1], vair[k + 1, 2]
-        t, ux, uy, uz = _spring(qx - pos[k, 0], qy - pos[k, 1], qz - pos[k, 2], seg_len[k], ea, kseg[k])
+        t, ux, uy, uz = _spring(qx - pos[k, 0], qy - pos[k, 1], qz - pos[k, 2], seg_len[k], ea, kseg[k], jac)
         tension[k] = t
         force[k, 0] += t * ux
         force[k, 1] += t * uy

@@ -16,7 +16,8 @@ Within a caller's step [t0, t0 + dt] the towpoint moves on the cubic Hermite cur
 (p0, v0) at t0 and (p1, v1) at t0 + dt, so position and velocity are continuous from step to
 step (the flight co-simulation passes the aircraft's towpoint state at JSBSim's rate). The force
 returned is the mean over the substeps of the force the cable exerts on the towpoint, which
-transfers the impulse of the step exactly to the aircraft.
+transfers the impulse of the step exactly to the aircraft (``towpoint_pull``: -T_top u_top, and
+with the centred lumping the towpoint's half segment: its drag, weight and inertia).
 
 Divergence detection: a non-finite state, a tension above ``tension_limit_n`` (default 20 times
 the breaking load, far beyond anything physical), a node further than 3 cable lengths from the
@@ -24,8 +25,10 @@ towpoint, or more than half the segments slack at once (the tension-only springs
 unstable explicit step into a slack, jagged cable rather than NaN) stop the integration with a
 ``SimulationError`` saying when and what.
 
-Tests: tests/test_integrate.py (hanging cable stays at rest; a pendulum's period; the
-inertial steady state under a circular towpoint equals the rotating-frame equilibrium).
+The implicit alternative (one ROS2 step per caller step) is ``flighttow.cable.implicit``.
+
+Tests: tests/test_tow.py (hanging cable stays at rest; a pendulum's period; the inertial steady
+state under a circular towpoint equals the rotating-frame equilibrium), tests/test_implicit.py.
 """
 
 from __future__ import annotations

@@ -23,6 +23,21 @@ Forces on node k (Eqs. 14-17, 30-32)
 * optional ground contact below ``ground_z_m``: a spring-damper normal force (each node's
   stiffness m_k w_g^2, critical damping) and Coulomb friction (regularised below 0.05 m/s).
 
+Lumpings (``lumping``, issue 12)
+--------------------------------
+* ``"paper"`` (above; the default of ``equilibrium``, ``optimize``, ``paper``): m_k = rho_c A L_s,
+  node k >= 1 takes segment k-1's drag at its own velocity, the drogue node none, the top
+  segment's drag goes to no node. First order in 1/n (the light baseline's top tension is 4.2 %
+  high at n = 200).
+* ``"centred"`` (MoorDyn's lumping; the default of ``tow``, ``simulate``, ``replay``): half a
+  segment's mass at each end, m_0 = rho_c A L_s / 2 + m_drogue, m_k = rho_c A L_s inside, and
+  rho_c A L_s / 2 carried by the towpoint; segment k's drag F_k = segment_force(v_mid, u_k,
+  air at z_mid) with v_mid = (v_k + v_{k+1}) / 2 relative to the air (the towpoint's own velocity
+  for the top segment) goes half to each end, the top segment's upper half to the towpoint
+  (``tow_aero``). The towpoint then feels -T_top u_top + F_top / 2 - (m_top / 2)(g z + a_tow).
+  Second order (tests/test_lumping.py: within 1 % of the Richardson limit at n = 200, and
+  within 0.4 % of MoorDyn, tests/test_moordyn_crosscheck.py).
+
 Equations of motion
 -------------------
 Inertial local frame (ENU), towpoint prescribed:  dp/dt = v,  dv/dt = F(p, v - w(z)) / m,
@@ -33,7 +48,8 @@ frame, so the air-relative velocity is v + omega x p):
     dv/dt = F / m - 2 omega x v - omega x (omega x p).
 
 Tests: tests/test_cable_model.py (tension-only springs, gravity, aero against a transcription of
-Eqs. 22-31, rotating vs inertial frame consistency), tests/test_equilibrium.py (catenary,
+Eqs. 22-31, rotating vs inertial frame consistency), tests/test_lumping.py, tests/test_implicit.py
+(the centred forces against the implicit integrator's separate kernel), tests/test_equilibrium.py (catenary,
 whirling-string and pendulum limits; march vs time integration to rest).
 """
 
