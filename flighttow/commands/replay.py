@@ -41,7 +41,7 @@ from __future__ import annotations
 
 import sys
 
-from .common import add_cable_options, add_command, format_table
+from .common import add_cable_options, add_command, add_numerics_options, format_table
 
 
 def register(sub):
@@ -80,6 +80,7 @@ def register(sub):
                    help="--mavlink speed: 1 real time, 2 twice as fast, 0 as fast as possible")
     o.add_argument("--cable-rate", type=float, default=5.0, metavar="HZ", help="cable shapes per second in the rrd")
     _cable_options_from_log(p)
+    add_numerics_options(p, lumping_default="centred", integrator_default="implicit")
     return p
 
 
@@ -117,6 +118,7 @@ def replay_from_args(args):
 
 def run(args) -> dict:
     """Build the replay from the options, run it (``replay_log``) with a progress bar on a terminal."""
+    from ..cable.numerics import cable_numerics
     from ..records.log_replay import replay_log
 
     desc = replay_from_args(args)
@@ -131,7 +133,10 @@ def run(args) -> dict:
             bar.n = int(100 * f)
             bar.refresh()
     try:
-        return replay_log(desc, progress=progress, warn=_warn).summary
+        with cable_numerics(args.lumping, args.integrator):
+            summary = replay_log(desc, progress=progress, warn=_warn).summary
+        summary.update(lumping=args.lumping, integrator=args.integrator)
+        return summary
     finally:
         if bar is not None:
             bar.close()
@@ -164,6 +169,7 @@ def table(res: dict) -> str:
             ("ground altitude, m", f"{res['ground_altitude_m']:.6g} ({res['ground_source']})"),
             ("wall time, s", res["wall_s"]),
         ]
+        rows.append(("lumping, integrator", f"{res['lumping']}, {res['integrator']}"))
     for kind, info in res.get("records", {}).items():
         rows.append((f"wrote {kind}", info["path"]))
     for w in res.get("warnings", []):

@@ -38,6 +38,7 @@ import time
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
+from ..cable.numerics import RUN_DEFAULTS, cable_numerics, check_integrator, check_lumping
 from ..records import RecordOptions
 from ..outputs import check_outputs
 from ..specs import (
@@ -81,6 +82,11 @@ class Mission:
     starts on that periodic state, and an outer loop on a drogue GPS (``drogue_gps_*``: rate Hz,
     1-sigma noise m, delay s, seed) trims the centre and altitude once per orbit with
     ``keeper_gain``.
+
+    Cable numerics (``flighttow.cable.numerics``): ``lumping`` ("centred" by default; "paper") and
+    ``integrator`` ("implicit" by default; "explicit") for everything the flight builds from the
+    cable (start state, predictions, periodic state, tow load); the default orbit's design stays
+    the paper's (paper lumping), as ``optimize`` computes it.
     """
 
     aircraft: str
@@ -120,6 +126,8 @@ class Mission:
     out_dir: str | None = None
     records: RecordOptions = field(default_factory=RecordOptions)
     plots: bool = True
+    lumping: str = RUN_DEFAULTS["lumping"]
+    integrator: str = RUN_DEFAULTS["integrator"]
 
     def __post_init__(self):
         from .cosim import TURBULENCE
@@ -151,6 +159,8 @@ class Mission:
             object.__setattr__(self, "kick_m", check_range("kick", self.kick_m, 0.0, 1000.0, unit="m"))
             if not self.cable:
                 raise ValueError("kick: --kick needs the cable (drop --no-cable)")
+        check_lumping(self.lumping)
+        check_integrator(self.integrator)
         if self.start not in START_MODES:
             raise ValueError(f"start = {self.start!r} is unknown: choose one of {', '.join(START_MODES)}")
         if self.start == "straight":
@@ -276,6 +286,7 @@ class MissionResult:
     wall_s: float = 0.0
     warnings: list = field(default_factory=list)
     ground: dict = field(default_factory=dict)
+    cable_integrator: dict | None = None
 
     def flown(self, quantity: str):
         """The flown steady value of a table row, e.g. ``flown("tow_tension_n")``."""
@@ -309,7 +320,11 @@ class MissionResult:
             "cable_flown": self.record.meta.get("settings") or None,
             "ground": self.ground,
             "warnings": self.warnings,
+            "lumping": self.mission.lumping,
+            "integrator": self.mission.integrator,
         })
+        if self.cable_integrator is not None:
+            out["cable_integrator"] = self.cable_integrator
         return out
 
 
@@ -321,7 +336,8 @@ def _orbit(m: Mission, template: CableSpec, drogue: DrogueSpec) -> dict:
         return {"radius_m": m.radius_m, "omega_rad_s": m.omega_rad_s, "altitude_m": m.altitude_m,
                 "diameter_mm": m.diameter_mm if m.diameter_mm is not None else 1.0,
                 "drogue_altitude_m": m.drogue_altitude_m, "source": "command line"}
-    orb = default_orbit(m.aircraft_spec.name, m.limit_margin, template, drogue)
+    with cable_numerics(lumping="paper"):  # the paper's optimum, as ``optimize`` gives it
+        orb = default_orbit(m.aircraft_spec.name, m.limit_margin, template, drogue)
     for key, val in (("radius_m", m.radius_m), ("omega_rad_s", m.omega_rad_s), ("altitude_m", m.altitude_m)):
         if val is not None:
             orb[key] = val
@@ -653,6 +669,12 @@ def _predict_and_plot(m: Mission, rec, rec_path, res, cmd, comp, keeper) -> list
 
 
 def fly_mission(mission: Mission, *, progress=None, log=None) -> MissionResult:
+    """Fly ``mission`` with its cable numerics (``Mission.lumping``/``integrator``); see ``_fly_mission``."""
+    with cable_numerics(mission.lumping, mission.integrator):
+        return _fly_mission(mission, progress=progress, log=log)
+
+
+def _fly_mission(mission: Mission, *, progress=None, log=None) -> MissionResult:
     """Fly ``mission`` and validate what it settled to; returns a ``MissionResult``.
 
     Raises ValueError (naming the option) for an orbit or start the models refuse, before the
@@ -675,6 +697,7 @@ def fly_mission(mission: Mission, *, progress=None, log=None) -> MissionResult:
     settings = _run_settings(m, setup, cable, drogue, eq, comp)
     rec, streamed = _fly(m, setup, load, progress, keeper, settings)
     wall = time.perf_counter() - t0
+    integ = getattr(load, "integ", None)
     out_dir = m.output_dir
     out_dir.mkdir(parents=True, exist_ok=True)
     t_from = _window_start(m, rec, setup, getattr(load, "kicked_at_s", None), eq)
@@ -743,4 +766,5 @@ def fly_mission(mission: Mission, *, progress=None, log=None) -> MissionResult:
             rec.t_s, rec.drogue_enu_m[:, 2], 0.0, t_nodes_s=rec.t_nodes_s,
             nodes_z_m=rec.nodes_enu_m[..., 2] if rec.nodes_enu_m.size else None,
             where="sea level" + (", the --ground plane" if m.ground else ", no ground contact"))
+    res.cable_integrator = integ.report() if integ is not None else None
     return res
