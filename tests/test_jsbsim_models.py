@@ -206,3 +206,43 @@ def test_jsbsim_straight_level_trim(name):
     assert qs * cl + st.thrust_n * math.sin(st.alpha_rad) == pytest.approx(ac.mass_kg * G0, rel=5e-3)
     assert st.thrust_n * math.cos(st.alpha_rad) == pytest.approx(qs * ac.drag_coefficient(cl), rel=5e-3)
     assert abs(wind_axis_bank(np.eye(3), 0.0, 0.0)) == 0.0
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_stock_jsbsim_loads_and_trims_our_models(name):
+    """Stock JSBSim (default engine path, no flighttow code) loads each model and trims it level.
+
+    Truth: the level trim of the point-mass model, C_L = W / (q S) and thrust = drag, from the
+    preset (JSBSim's own trim is the independent solver).
+    """
+    import jsbsim
+
+    ac = aircraft(name)
+    fdm = jsbsim.FGFDMExec(str(ROOT))
+    fdm.set_debug_level(0)
+    assert fdm.load_model(name), f"stock JSBSim could not load {name}"
+    assert fdm.load_ic("reset00", True)
+    fdm.run_ic()
+    fdm["propulsion/set-running"] = -1
+    fdm.do_trim(1)
+    qs = fdm["aero/qbar-psf"] * fdm["metrics/Sw-sqft"] * 4.4482216152605
+    cl = fdm["forces/fwz-aero-lbs"] * 4.4482216152605 / qs  # JSBSim stores lift positive
+    thrust = fdm["propulsion/engine/thrust-lbs"] * 4.4482216152605
+    alpha = fdm["aero/alpha-rad"]
+    # level trim: lift + thrust's normal part = weight
+    assert cl + thrust * math.sin(alpha) / qs == pytest.approx(ac.mass_kg * G0 / qs, rel=2e-3)
+    assert thrust * math.cos(alpha) == pytest.approx(qs * ac.drag_coefficient(cl), rel=1e-2)
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_jsbsim_command_runs_our_models(name, tmp_path):
+    """The ``jsbsim`` command of the jsbsim package (the JSBSim executable's Python twin) flies each model."""
+    import shutil
+
+    exe = shutil.which("JSBSim") or shutil.which("jsbsim")
+    assert exe, "neither JSBSim nor jsbsim (from the jsbsim package) is on PATH"
+    res = subprocess.run([exe, f"--root={ROOT}", f"--aircraft={name}", "--initfile=reset00", "--end=2"],
+                         capture_output=True, text=True, cwd=tmp_path, timeout=120)
+    out = res.stdout + res.stderr
+    assert res.returncode == 0, out[-2000:]
+    assert "Could not open" not in out and "Execution beginning" in out

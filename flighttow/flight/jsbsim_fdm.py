@@ -1,7 +1,8 @@
 """The JSBSim bridge: the only module of flighttow that imports jsbsim or knows feet, lbf, slugs.
 
-Models are loaded from the project's JSBSim root ``aircraft/`` (``aircraft/<name>/<name>.xml``,
-engines in ``aircraft/engine/``; see scripts/gen_aircraft.py). Everything crossing this
+Models are loaded from the project's JSBSim root ``aircraft/`` the way stock JSBSim loads them
+(``aircraft/<name>/<name>.xml``, engines in ``aircraft/<name>/Engines/``; see
+flighttow/flight/aircraft_gen.py). Everything crossing this
 module's interface is SI, angles in radians, vectors in the local ENU frame of a
 ``flighttow.geodesy.LocalFrame`` (origin on the ground below the orbit centre) or in body axes
 (x forward, y right, z down, suffix ``_b``).
@@ -161,9 +162,7 @@ class JSBSimAircraft:
         root = Path(root)
         fdm = jsbsim.FGFDMExec(str(root))
         fdm.set_debug_level(0)
-        ok = fdm.load_model_with_paths(
-            name, str(root / "aircraft"), str(root / "aircraft" / "engine"), str(root / "aircraft" / "systems")
-        )
+        ok = fdm.load_model_with_paths(name, str(root / "aircraft"), str(root / "engine"), str(root / "systems"))
         if not ok:
             raise RuntimeError(f"JSBSim could not load aircraft/{name}/{name}.xml")
         fdm.set_dt(self.dt_s)
