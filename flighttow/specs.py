@@ -192,6 +192,8 @@ class AircraftSpec:
         C_L = C_L_alpha (alpha - alpha_0),
         C_L_alpha = C_l_alpha / (C_l_alpha / (pi AR) + sqrt(1 + (C_l_alpha / (pi AR))^2))
     Exactly one of ``power_max_w`` (thrust power F_t V, Sec. IV.B.4) or ``thrust_max_n``.
+    ``cl_alpha_per_rad`` and ``k_value`` (optional) give the lift slope and K directly, as
+    identified from a JSBSim model (flighttow.flight.identify), instead of from e and C_l_alpha.
     """
 
     name: str
@@ -208,6 +210,8 @@ class AircraftSpec:
     bank_max_rad: float = 70.0 * DEG
     load_factor_max: float = 4.0
     notes: str = ""
+    cl_alpha_per_rad: float | None = None
+    k_value: float | None = None
 
     def __post_init__(self):
         check_range("aircraft mass", self.mass_kg, 0, None, lo_open=True, unit="kg")
@@ -218,6 +222,10 @@ class AircraftSpec:
         check_range("cl-max", self.cl_max, 0, 5, lo_open=True)
         check_range("bank-max-deg", self.bank_max_rad / DEG, 0, 90, lo_open=True, hi_open=True, unit="deg")
         check_range("load-factor-max", self.load_factor_max, 1, 20, lo_open=True)
+        if self.cl_alpha_per_rad is not None:
+            check_range("lift slope", self.cl_alpha_per_rad, 0, 20, lo_open=True, unit="/rad")
+        if self.k_value is not None:
+            check_range("induced-drag factor K", self.k_value, 0, 2, lo_open=True)
         if (self.power_max_w is None) == (self.thrust_max_n is None):
             raise ValueError("aircraft needs exactly one of power_max_w or thrust_max_n")
         if self.power_max_w is not None:
@@ -232,12 +240,16 @@ class AircraftSpec:
 
     @property
     def k_induced(self) -> float:
-        """Induced-drag factor K = 4 / (3 pi e AR) (Eq. 46 as printed; see NOTES)."""
+        """Induced-drag factor K = 4 / (3 pi e AR) (Eq. 46 as printed; see NOTES), or ``k_value``."""
+        if self.k_value is not None:
+            return self.k_value
         return 4.0 / (3.0 * math.pi * self.oswald_e * self.aspect_ratio)
 
     @property
     def cl_alpha(self) -> float:
-        """Finite-wing lift slope per rad (Helmbold form of Eq. 46)."""
+        """Finite-wing lift slope per rad (Helmbold form of Eq. 46), or ``cl_alpha_per_rad``."""
+        if self.cl_alpha_per_rad is not None:
+            return self.cl_alpha_per_rad
         x = self.cl_alpha_2d / (math.pi * self.aspect_ratio)
         return self.cl_alpha_2d / (x + math.sqrt(1.0 + x * x))
 

@@ -48,8 +48,10 @@ state to the initial conditions).
 
 from __future__ import annotations
 
+import contextlib
 import math
 import os
+import sys
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -411,3 +413,139 @@ class JSBSimAircraft:
     def property(self, name: str) -> float:
         """Raw JSBSim property (units as JSBSim names them; for tests and diagnostics only)."""
         return self.fdm[name]
+
+
+# ---------------------------------------------------------------------------------- any model
+def default_root() -> Path:
+    """JSBSim's own root folder (the package's ``aircraft/``, ``engine/``, ``systems/``)."""
+    return Path(jsbsim.get_default_root_dir())
+
+
+@contextlib.contextmanager
+def quiet_stdout():
+    """Send file descriptor 1 to /dev/null meanwhile: JSBSim's trim prints "Sorry, ... trimmable" to
+    C++'s stdout whatever the debug level, which would corrupt ``--json`` output."""
+    sys.stdout.flush()
+    saved = os.dup(1)
+    null = os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(null, 1)
+        yield
+    finally:
+        os.dup2(saved, 1)
+        os.close(saved)
+        os.close(null)
+
+
+_FREEZE = ("simulation/integrator/rate/rotational", "simulation/integrator/rate/translational",
+           "simulation/integrator/position/rotational", "simulation/integrator/position/translational")
+"""JSBSim's integrator selectors; 0 (eNone) holds the rigid body while the engines keep running."""
+
+
+class JSBSimProbe:
+    """Any JSBSim model opened for identification (flighttow.flight.identify): trims and held-state runs.
+
+    ``root`` is a JSBSim root (``aircraft/``, ``engine/``, ``systems/``); ``aircraft_dir`` (optional)
+    the folder holding ``NAME/NAME.xml`` when it is not ``root/aircraft``. SI in and out.
+    """
+
+    def __init__(self, name: str, root, aircraft_dir=None, dt_s: float = 1.0 / 120.0):
+        root = Path(root)
+        fdm = jsbsim.FGFDMExec(str(root))
+        fdm.set_debug_level(0)
+        adir = Path(aircraft_dir) if aircraft_dir is not None else root / "aircraft"
+        try:
+            ok = fdm.load_model_with_paths(name, str(adir), str(root / "engine"), str(root / "systems"))
+        except Exception as exc:  # JSBSim raises its own exception types on a broken XML
+            raise ValueError(f"aircraft = {name!r}: JSBSim could not load {adir / name / (name + '.xml')}: "
+                             f"{str(exc).splitlines()[0] if str(exc) else type(exc).__name__}") from None
+        if not ok:
+            raise ValueError(f"aircraft = {name!r}: JSBSim could not load {adir / name / (name + '.xml')}")
+        fdm.disable_output()
+        fdm.set_dt(dt_s)
+        self.fdm, self.name, self.dt_s = fdm, name, dt_s
+        self.n_engines = int(fdm.get_propulsion().get_num_engines())
+
+    def facts(self) -> dict:
+        """Mass kg, inertia kg m^2 (about the CG, body axes), wing area m^2, span m, chord m, engines.
+
+        As loaded (JSBSim computes the mass properties at its first IC run, done here at 1000 m).
+        """
+        f = self.fdm
+        self._set_level_ic(1000.0, 50.0)
+        slugft2 = LBF / FT * FT * FT  # slug ft^2 -> kg m^2 (1 slug = 1 lbf s^2 / ft)
+        return {
+            "mass_kg": f["inertia/weight-lbs"] * LBF / G0,
+            "ixx_kg_m2": f["inertia/ixx-slugs_ft2"] * slugft2, "iyy_kg_m2": f["inertia/iyy-slugs_ft2"] * slugft2,
+            "izz_kg_m2": f["inertia/izz-slugs_ft2"] * slugft2, "ixz_kg_m2": f["inertia/ixz-slugs_ft2"] * slugft2,
+            "area_m2": f["metrics/Sw-sqft"] * FT * FT, "span_m": f["metrics/bw-ft"] * FT,
+            "chord_m": f["metrics/cbarw-ft"] * FT, "engines": self.n_engines,
+        }
+
+    def _set_level_ic(self, altitude_m: float, airspeed_m_s: float, alpha_rad: float = 0.0) -> None:
+        f = self.fdm
+        for k, v in (("lat-geod-deg", 45.0), ("long-gc-deg", 0.0), ("h-sl-ft", altitude_m / FT), ("psi-true-deg", 0.0),
+                     ("phi-rad", 0.0), ("beta-rad", 0.0), ("gamma-rad", 0.0), ("alpha-rad", alpha_rad),
+                     ("vt-fps", airspeed_m_s / FT), ("p-rad_sec", 0.0), ("q-rad_sec", 0.0), ("r-rad_sec", 0.0)):
+            f[f"ic/{k}"] = v
+        f["propulsion/fuel_freeze"] = 1
+        f.run_ic()
+        f["propulsion/set-running"] = -1
+        for i in range(self.n_engines):
+            f[f"fcs/mixture-cmd-norm[{i}]"] = 1.0
+            f[f"fcs/advance-cmd-norm[{i}]"] = 1.0  # constant-speed propellers: fine pitch (max rpm)
+
+    def _aero(self) -> dict:
+        f = self.fdm
+        qs = f["aero/qbar-psf"] * f["metrics/Sw-sqft"] * LBF
+        return {"alpha_rad": f["aero/alpha-rad"], "cl": f["forces/fwz-aero-lbs"] * LBF / qs,
+                "cd": f["forces/fwx-aero-lbs"] * LBF / qs, "airspeed_m_s": f["velocities/vt-fps"] * FT,
+                "thrust_n": f["forces/fbx-prop-lbs"] * LBF, "throttle": f["fcs/throttle-cmd-norm"],
+                "elevator": f["fcs/elevator-cmd-norm"] + f["fcs/pitch-trim-cmd-norm"]}
+
+    def level_trim(self, altitude_m: float, airspeed_m_s: float, mixture: float = 1.0) -> dict | None:
+        """JSBSim's full trim in straight and level flight; the trimmed aero state, or None on failure.
+
+        Returns alpha, C_L and C_D (JSBSim's wind-axis aerodynamic forces over q S; JSBSim stores
+        lift and drag positive), thrust along body x, throttle and the total elevator command.
+        """
+        self._set_level_ic(altitude_m, airspeed_m_s, 0.05)
+        for i in range(self.n_engines):
+            self.fdm[f"fcs/mixture-cmd-norm[{i}]"] = mixture
+        try:
+            with quiet_stdout():
+                self.fdm.do_trim(1)
+        except Exception:  # TrimFailureError, or another JSBSim error from a diverging trim
+            return None
+        out = self._aero()
+        if not all(math.isfinite(v) for v in out.values()):
+            return None
+        return out
+
+    def held_full_throttle(self, altitude_m: float, airspeed_m_s: float, alpha_rad: float,
+                           settle_s: float = 10.0, mixture: float = 1.0) -> float:
+        """Thrust along body x (N) at full throttle with the rigid body held at (h, V, alpha), level.
+
+        The integrators of the rigid body are set to none (``_FREEZE``) so the aircraft stays at
+        the IC while engines and propellers run ``settle_s`` to their steady state at that speed.
+        """
+        self._set_level_ic(altitude_m, airspeed_m_s, alpha_rad)
+        f = self.fdm
+        saved = [f[p] for p in _FREEZE]
+        for p in _FREEZE:
+            f[p] = 0
+        for i in range(self.n_engines):
+            f[f"fcs/throttle-cmd-norm[{i}]"] = 1.0
+            f[f"fcs/mixture-cmd-norm[{i}]"] = mixture
+        try:
+            for _ in range(int(round(settle_s / self.dt_s))):
+                f.run()
+            thrust = f["forces/fbx-prop-lbs"] * LBF
+        finally:
+            for p, v in zip(_FREEZE, saved):
+                f[p] = v
+        return thrust
+
+    def vt_m_s(self) -> float:
+        """Current true airspeed, m/s (to check that a held run stayed put)."""
+        return self.fdm["velocities/vt-fps"] * FT
