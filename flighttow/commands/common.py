@@ -82,3 +82,45 @@ def format_table(rows, title: str = "") -> str:
     lines = [title] if title else []
     lines += [f"  {k:<{w}}  {v}" for k, v in rows]
     return "\n".join(lines)
+
+
+def add_aircraft_source_options(g):
+    """``--towpoint-b-m`` and ``--identify-altitude``, beside ``--aircraft`` (any aircraft, issue 15)."""
+    g.add_argument("--towpoint-b-m", type=float, nargs=3, default=None, metavar=("X", "Y", "Z"),
+                   help="tow point from the CG, body axes (x fwd, y right, z down), m (default: the preset's, "
+                        "or the CG of a JSBSim model flighttow did not write)")
+    g.add_argument("--identify-altitude", type=float, default=None, metavar="M",
+                   help="altitude at which a JSBSim model's point-mass parameters are identified, m "
+                        "(default: the orbit's towpoint altitude)")
+    return g
+
+
+AIRCRAFT_HELP = ("orion, light, fighter (presets), jsbsim:NAME (a model of JSBSim's own library, e.g. jsbsim:c172p), "
+                 "a JSBSim aircraft folder NAME/ with NAME.xml, or a .toml description")
+
+
+def aircraft_model_from_args(args, altitude_m: float):
+    """The resolved ``--aircraft`` (``flighttow.flight.aircraft_source.AircraftModel``).
+
+    A JSBSim model flighttow did not write is identified at ``--identify-altitude`` or, unset,
+    at ``altitude_m`` rounded to 50 m (the cache then serves nearby orbits).
+    """
+    from ..flight.aircraft_source import resolve_aircraft
+
+    h = getattr(args, "identify_altitude", None)
+    h = round(float(altitude_m) / 50.0) * 50.0 if h is None else check_range("identify-altitude", h, 0, 20000, unit="m")
+    tow = getattr(args, "towpoint_b_m", None)
+    if tow is not None:
+        tow = [check_range("towpoint-b-m", c, -100, 100, unit="m") for c in tow]
+    return resolve_aircraft(args.aircraft, h, tow)
+
+
+def aircraft_model_rows(model: dict | None) -> list:
+    """Table rows saying where the aircraft's point-mass numbers came from, with each fit's quality."""
+    if not model:
+        return []
+    rows = [("aircraft source", f"{model['source']} (parameters: {model['parameters_from']})")]
+    for k, v in model.get("identified", {}).items():
+        rows.append((f"  identified {k}", f"{v['value']:.6g} {v.get('unit', '')}  (rms residual {v['fit_residual']:.2g}; "
+                                          f"{v['fitted_over']})"))
+    return rows

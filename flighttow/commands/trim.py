@@ -9,14 +9,16 @@ tension_rot_n.
 
 from __future__ import annotations
 
-from ..specs import aircraft, check_range
-from .common import add_cable_options, add_command, cable_from_args, drogue_altitude_from_args, drogue_from_args, format_table
+from ..specs import check_range
+from .common import (AIRCRAFT_HELP, add_aircraft_source_options, add_cable_options, add_command, aircraft_model_from_args,
+                     aircraft_model_rows,
+                     cable_from_args, drogue_altitude_from_args, drogue_from_args, format_table)
 
 
 def add_aircraft_options(p):
     """--aircraft and the limit options shared by ``trim`` and ``optimize``."""
     g = p.add_argument_group("aircraft and limits (defaults: the paper's)")
-    g.add_argument("--aircraft", required=True, metavar="NAME", help="aircraft preset: orion, light, fighter")
+    g.add_argument("--aircraft", required=True, metavar="NAME", help=AIRCRAFT_HELP)
     g.add_argument("--bank-max-deg", type=float, default=None, metavar="DEG", help="bank limit phi_max, deg in (0, 90) (preset: 70)")
     g.add_argument(
         "--cl-max", type=float, default=None, metavar="CL",
@@ -24,13 +26,18 @@ def add_aircraft_options(p):
     )
     g.add_argument("--load-factor-max", type=float, default=None, metavar="N", help="load-factor limit n_max > 1 (preset: 4)")
     g.add_argument("--limit-margin", type=float, default=0.0, metavar="F", help="shrink every limit by this fraction (0..0.5)")
+    add_aircraft_source_options(g)
     return g
 
 
-def aircraft_from_args(args):
-    """AircraftSpec from ``--aircraft`` and the limit options (ValueError names the bad option)."""
-    ac = aircraft(args.aircraft)
-    ac = ac.with_limits(bank_max_deg=args.bank_max_deg, cl_max=args.cl_max, load_factor_max=args.load_factor_max)
+def aircraft_from_args(args, altitude_m: float = 2000.0, model=None):
+    """AircraftSpec from ``--aircraft`` and the limit options (ValueError names the bad option).
+
+    ``model`` (an already resolved ``AircraftModel``) is used instead of resolving ``--aircraft``
+    at ``altitude_m`` (see ``common.aircraft_model_from_args``).
+    """
+    model = model or aircraft_model_from_args(args, altitude_m)
+    ac = model.spec.with_limits(bank_max_deg=args.bank_max_deg, cl_max=args.cl_max, load_factor_max=args.load_factor_max)
     margin = check_range("limit-margin", args.limit_margin, 0.0, 0.5)
     return ac.with_limits(margin=margin) if margin > 0 else ac
 
@@ -40,14 +47,16 @@ def run(args) -> dict:
     from ..equilibrium import solve_equilibrium
     from ..trim import trim_turn
 
-    ac = aircraft_from_args(args)
     r = check_range("radius", args.radius, 0, 1e5, lo_open=True, unit="m")
     w = check_range("omega", args.omega, 0, 10, lo_open=True, unit="rad/s")
     cable, drogue, zd = cable_from_args(args), drogue_from_args(args), drogue_altitude_from_args(args)
     eq = solve_equilibrium(cable, drogue, r, w, zd)
+    model = aircraft_model_from_args(args, eq.towpoint_altitude_m)
+    ac = aircraft_from_args(args, model=model)
     tr = trim_turn(ac, r, w, eq.towpoint_altitude_m, eq.tension_rot_n)
     out = {"aircraft": ac.name}
     out.update(tr.as_dict())
+    out["aircraft_model"] = model.as_dict()
     out["towpoint_altitude_m"] = eq.towpoint_altitude_m
     out["drogue_radius_m"] = eq.drogue_radius_m
     out["diameter_mm"] = cable.diameter_m * 1e3
@@ -73,6 +82,7 @@ def table(res: dict) -> str:
         ("feasible", res["feasible"]),
         ("violated", ", ".join(res["violated"]) or "-"),
     ]
+    rows += aircraft_model_rows(res.get("aircraft_model"))
     return format_table(rows, "turn trim (paper Eqs. 40-46)")
 
 
