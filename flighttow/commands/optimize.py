@@ -1,4 +1,8 @@
-"""``flighttow optimize``: the paper's optimal orbit (Eqs. 47-48) for an aircraft preset.
+"""``flighttow optimize``: the paper's optimal orbit (Eqs. 47-48) for any aircraft (``--aircraft``).
+
+A JSBSim model flighttow did not write is identified at the drogue's altitude + 0.8 L first and,
+when the optimum's towpoint altitude is more than 100 m away, again there before a second
+optimisation (``aircraft_model`` in the JSON says where and how well).
 
 With ``--wind-speed``: the path that holds the drogue stillest over its target in that wind
 (``flighttow.wind_optimum``); JSON keys feasible, reason, path {TowPath fields}, drogue
@@ -19,7 +23,8 @@ from __future__ import annotations
 import math
 
 from ..specs import check_range
-from .common import add_cable_options, add_command, drogue_altitude_from_args, drogue_from_args, format_table
+from .common import (add_cable_options, add_command, aircraft_model_from_args, aircraft_model_rows, drogue_altitude_from_args,
+                     drogue_from_args, format_table)
 from .trim import add_aircraft_options, aircraft_from_args
 
 
@@ -40,11 +45,11 @@ def run_in_wind(args) -> dict:
     import sys
 
     from ..flight.cosim import wind_from
-    from ..specs import aircraft, check_wind
+    from ..specs import check_wind
     from ..wind_optimum import optimize_in_wind
 
-    ac = aircraft(args.aircraft).with_limits(bank_max_deg=args.bank_max_deg, cl_max=args.cl_max,
-                                              load_factor_max=args.load_factor_max)
+    model = aircraft_model_from_args(args, first_altitude_guess(args))
+    ac = model.spec.with_limits(bank_max_deg=args.bank_max_deg, cl_max=args.cl_max, load_factor_max=args.load_factor_max)
     margin = check_range("limit-margin", args.limit_margin, 0.0, 0.5)
     speed, from_deg, shear, z_ref = check_wind(args.wind_speed, args.wind_from_deg, args.wind_shear_exponent,
                                                args.wind_ref_altitude)
@@ -62,6 +67,7 @@ def run_in_wind(args) -> dict:
         drogue_altitude_m=drogue_altitude_from_args(args), limit_margin=margin, freedom=args.freedom,
         design_masses=args.design_masses, max_evaluations=args.max_evaluations, log=log)
     out = d.as_dict()
+    out["aircraft_model"] = model.as_dict()
     out.update({"aircraft": ac.name, "wind_from_deg": args.wind_from_deg, "limit_margin": margin,
                 "length_m": args.length, "material": args.material})
     return out
@@ -97,23 +103,45 @@ def table_in_wind(res: dict) -> str:
     return format_table(rows, "path design in wind (periodic cable states)")
 
 
-def run(args) -> dict:
-    """Validate the options and run ``optimize_orbit`` (or, with ``--wind-speed``, the design in wind)."""
+def first_altitude_guess(args) -> float:
+    """Where to identify a JSBSim model before the orbit is known: the drogue's altitude plus 0.8 L."""
+    return drogue_altitude_from_args(args) + 0.8 * check_range("length", args.length, 0, 1e6, lo_open=True, unit="m")
+
+
+REIDENTIFY_M = 100.0
+"""An identified model is identified again at the optimum's towpoint altitude when it is this far off."""
+
+
+def _optimize_at_orbit_altitude(args, cable, strength):
+    """``optimize_orbit`` with the aircraft identified at the optimum's own altitude (one more pass if needed)."""
     from ..design import optimize_orbit
 
+    model = aircraft_model_from_args(args, first_altitude_guess(args))
+    for _ in range(2):
+        design = optimize_orbit(
+            aircraft_from_args(args, model=model), cable, drogue_from_args(args), strength_pa=strength,
+            drogue_altitude_m=drogue_altitude_from_args(args), stability=not args.no_stability,
+        )
+        ident, h = model.identification, design.towpoint_altitude_m
+        if ident is None or args.identify_altitude is not None or h is None or not math.isfinite(h) \
+                or abs(h - ident.altitude_m) <= REIDENTIFY_M:
+            break
+        model = aircraft_model_from_args(args, h)
+    return model, design
+
+
+def run(args) -> dict:
+    """Validate the options and run ``optimize_orbit`` (or, with ``--wind-speed``, the design in wind)."""
     if args.wind_speed is not None:
         return run_in_wind(args)
 
-    ac = aircraft_from_args(args)
     strength = None
     if args.strength_mpa is not None:
         strength = check_range("strength-mpa", args.strength_mpa, 0, None, lo_open=True, unit="MPa") * 1e6
     cable = cable_template_from_args(args)
-    design = optimize_orbit(
-        ac, cable, drogue_from_args(args), strength_pa=strength,
-        drogue_altitude_m=drogue_altitude_from_args(args), stability=not args.no_stability,
-    )
+    model, design = _optimize_at_orbit_altitude(args, cable, strength)
     out = design.as_dict()
+    out["aircraft_model"] = model.as_dict()
     out["strength_mpa"] = (cable.material.strength_pa if strength is None else strength) / 1e6
     out["length_m"] = cable.length_m
     out["material"] = cable.material.name
@@ -152,6 +180,7 @@ def table(res: dict) -> str:
         ("strength used, MPa", res["strength_mpa"]),
         ("solver", f"{res['iterations']} SLSQP iterations, {res['evaluations']} evaluations, {res['wall_s']:.2f} s"),
     ]
+    rows += aircraft_model_rows(res.get("aircraft_model"))
     return format_table(rows, "optimal orbit (paper Eqs. 47-48)")
 
 

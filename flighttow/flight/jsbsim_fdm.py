@@ -49,6 +49,7 @@ state to the initial conditions).
 from __future__ import annotations
 
 import contextlib
+import ctypes
 import math
 import os
 import sys
@@ -426,12 +427,15 @@ def quiet_stdout():
     """Send file descriptor 1 to /dev/null meanwhile: JSBSim's trim prints "Sorry, ... trimmable" to
     C++'s stdout whatever the debug level, which would corrupt ``--json`` output."""
     sys.stdout.flush()
+    libc = ctypes.CDLL(None)
+    libc.fflush(None)
     saved = os.dup(1)
     null = os.open(os.devnull, os.O_WRONLY)
     try:
         os.dup2(null, 1)
         yield
     finally:
+        libc.fflush(None)  # C++'s cout (synchronised with C stdio) is buffered: empty it into /dev/null
         os.dup2(saved, 1)
         os.close(saved)
         os.close(null)
