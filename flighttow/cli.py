@@ -13,7 +13,7 @@ import importlib
 import json
 import sys
 
-COMMANDS = ("equilibrium", "tow", "trim", "optimize", "paper", "simulate", "replay")
+COMMANDS = ("equilibrium", "tow", "trim", "optimize", "paper", "simulate", "replay", "identify")
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -152,5 +152,12 @@ def test_library_model_trim_json_is_clean_and_reports_its_fits(tmp_path):
     assert m["source"] == "jsbsim library" and m["parameters_from"] == "identified"
     for key in ("cl_alpha_per_rad", "cd0", "k_induced", "cl_max_usable", "mass_kg"):
         assert set(m["identified"][key]) >= {"value", "fit_residual"}
-    # the trim used the identified numbers: C_L = lift / (q S) with the identified area and mass
-    assert m["identified"]["mass_kg"]["value"] == pytest.approx(852.75, rel=1e-3)  # JSBSim's c172p as loaded
+    # the mass and area are JSBSim's own (read here straight from stock JSBSim)
+    import jsbsim
+
+    fdm = jsbsim.FGFDMExec(jsbsim.get_default_root_dir())
+    fdm.set_debug_level(0)
+    fdm.load_model("c172p")
+    fdm.run_ic()
+    assert m["identified"]["mass_kg"]["value"] == pytest.approx(fdm["inertia/weight-lbs"] * 0.45359237, rel=1e-3)
+    assert m["identified"]["area_m2"]["value"] == pytest.approx(fdm["metrics/Sw-sqft"] * 0.09290304, rel=1e-9)
