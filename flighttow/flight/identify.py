@@ -195,7 +195,7 @@ def identify(name: str, root, aircraft_dir=None, altitude_m: float = 2000.0, lab
     facts = probe.facts()
     h = float(altitude_m)
     if facts["engines"] == 0:
-        raise ValueError(f"aircraft = {label!r} has no engine (a glider or a balloon): it cannot hold a towed orbit")
+        raise ValueError(f"aircraft = {label!r} has no engine (a glider, a balloon or an unpowered entry vehicle): it cannot hold a towed orbit")
     if facts["area_m2"] <= 0 or facts["mass_kg"] <= 0:
         raise ValueError(f"aircraft = {label!r} has no wing area or no mass: not an aeroplane JSBSim can trim")
     w, s = facts["mass_kg"] * G0, facts["area_m2"]

@@ -37,7 +37,7 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from ..records import RecordOptions
-from ..specs import AircraftSpec, CableSpec, DrogueSpec, aircraft, check_range, check_wind, material
+from ..specs import AIRCRAFT, AircraftSpec, CableSpec, DrogueSpec, aircraft, check_range, check_wind, material
 
 START_MODES = ("orbit", "straight")
 
@@ -108,6 +108,11 @@ class Mission:
     def __post_init__(self):
         from .cosim import TURBULENCE
 
+        name = str(self.aircraft).strip()
+        if name.lower() not in AIRCRAFT and (name.lower().startswith("jsbsim:") or name.lower().endswith(".toml")
+                                              or Path(name).exists()):
+            raise ValueError(f"aircraft = {name!r}: simulate flies the presets only so far (orion, light, fighter); "
+                             "trim, optimize and identify take this aircraft")
         aircraft(self.aircraft)
         chk = {
             "limit_margin": check_range("limit-margin", self.limit_margin, 0.0, 0.5),
