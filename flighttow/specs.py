@@ -352,8 +352,21 @@ AIRCRAFT: dict[str, AircraftSpec] = {
 }
 
 
+_REGISTERED: dict = {}
+"""Point-mass specs of foreign aircraft being flown (flighttow.flight.aircraft_source.prepare_flight)."""
+
+
+def register_aircraft(spec: AircraftSpec) -> None:
+    """Make ``aircraft(spec.name)`` return ``spec`` (an identified or described aircraft); presets stay."""
+    if spec.name in AIRCRAFT:
+        raise ValueError(f"aircraft = {spec.name!r}: a model of that name would hide the preset; rename its folder or description")
+    _REGISTERED[spec.name] = spec
+
+
 def aircraft(name: str) -> AircraftSpec:
-    """Look up an aircraft preset by name; ValueError lists the choices."""
+    """Look up an aircraft preset (or a registered foreign aircraft) by name; ValueError lists the choices."""
+    if name in _REGISTERED:
+        return _REGISTERED[name]
     key = str(name).strip().lower()
     if key not in AIRCRAFT:
         raise ValueError(f"aircraft = {name!r} is unknown: choose one of {', '.join(AIRCRAFT)}")

@@ -25,7 +25,7 @@ cable then adds no moment), or ``--towpoint-b-m X Y Z`` (body axes, x forward, y
 from __future__ import annotations
 
 import difflib
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 from ..specs import AIRCRAFT, AircraftSpec
@@ -137,4 +137,73 @@ def resolve_aircraft(text: str, altitude_m: float = 2000.0, towpoint_b_m=None) -
 
     engines = [d for d in (adir / name / "Engines", root / "engine") if d.is_dir()]
     ident = identify_cached(name, root, adir, altitude_m, label=raw, engine_dirs=engines)
-    return AircraftModel(name, source, ident.spec(), root, adir, tow or DEFAULT_TOWPOINT_B_M, ident)
+    spec = replace(ident.spec(), name=name)
+    return AircraftModel(name, source, spec, root, adir, tow or DEFAULT_TOWPOINT_B_M, ident)
+
+
+REIDENTIFY_M = 100.0
+"""A foreign model is identified again at the default orbit's altitude when it is this far off."""
+
+
+def prepare_flight(text: str, *, cable, drogue, limit_margin: float = 0.05, towpoint_b_m=None,
+                   identify_altitude_m=None, radius_m=None, omega_rad_s=None, altitude_m=None,
+                   drogue_altitude_m: float = 0.0) -> AircraftModel:
+    """Make a foreign ``--aircraft`` flyable by the flight code, which looks aircraft up by name.
+
+    Identified at the default orbit's altitude (first at the drogue's + 0.8 L, again at the
+    orbit's when more than ``REIDENTIFY_M`` away; at ``identify_altitude_m`` when given); its
+    spec registered (``specs.register_aircraft``), its airframe identified at the orbit and its
+    model wrapped with the tow forces (``identified_airframe``) and registered
+    (``airframes.register_airframe``). A preset is returned as it is.
+    """
+    from ..specs import register_aircraft
+    from .airframes import register_airframe
+    from .orbit_plan import default_orbit
+
+    h0 = identify_altitude_m or altitude_m or (drogue_altitude_m + 0.8 * cable.length_m)
+    model = resolve_aircraft(text, h0, towpoint_b_m)
+    if model.source == "preset":
+        return model
+    register_aircraft(model.spec)
+    if radius_m is None or omega_rad_s is None:
+        orb = default_orbit(model.name, limit_margin, cable, drogue)
+        h = orb["altitude_m"]
+        if model.identification is not None and identify_altitude_m is None and abs(h - h0) > REIDENTIFY_M:
+            model = resolve_aircraft(text, round(h / 50.0) * 50.0, towpoint_b_m)
+            register_aircraft(model.spec)
+            orb = default_orbit(model.name, limit_margin, cable, drogue)
+        h, v = orb["altitude_m"], orb["radius_m"] * orb["omega_rad_s"]
+    else:
+        h, v = altitude_m or h0, radius_m * omega_rad_s
+    if model.source == "description":
+        from .description import read_description, spec_and_airframe
+
+        fr = spec_and_airframe(read_description(Path(text)), towpoint_b_m)[1]
+        register_airframe(fr, Path(model.root), Path(model.aircraft_dir))
+        return model
+    register_airframe(_flight_airframe(model, h, v), Path(model.root), _wrapped_dir(model))
+    return model
+
+
+def _flight_airframe(model: AircraftModel, altitude_m: float, airspeed_m_s: float):
+    from .identified_airframe import identify_airframe
+    from .jsbsim_fdm import JSBSimProbe
+
+    if model.identification.facts.get("engines") != 1:
+        raise ValueError(f"aircraft = {model.name!r} has {model.identification.facts.get('engines')} engines: "
+                         "simulate flies single-engine foreign models only so far (trim and optimize take it)")
+    probe = JSBSimProbe(model.name, model.root, model.aircraft_dir)
+    probe.facts()
+    return identify_airframe(probe, model.spec, model.identification, altitude_m, airspeed_m_s, model.towpoint_b_m)
+
+
+def _wrapped_dir(model: AircraftModel) -> Path:
+    from .identified_airframe import wrap_model
+    from .identify import cache_dir
+
+    try:
+        return wrap_model(model.name, model.aircraft_dir, model.identification.facts["cg_in"], model.towpoint_b_m,
+                          cache_dir() / "wrapped")
+    except OSError as exc:
+        raise ValueError(f"aircraft = {model.name!r}: cannot write its tow-hooked copy under {cache_dir()} "
+                         f"({exc.strerror}); set XDG_CACHE_HOME to a writable folder") from None

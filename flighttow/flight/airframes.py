@@ -81,6 +81,10 @@ class Airframe:
     v_floor_m_s: float  # below this the propeller aircraft's thrust stops growing (static thrust)
     notes: str = ""
 
+    def throttle_for(self, ratio: float) -> float:
+        """Throttle giving ``ratio`` of the full thrust: the generated turbine's thrust ~ throttle^2."""
+        return math.sqrt(min(max(ratio, 0.0), 1.0))
+
 
 D = math.pi / 180.0
 
@@ -193,8 +197,25 @@ AIRFRAMES: dict[str, Airframe] = {
 }
 
 
+_REGISTERED: dict = {}
+"""Airframes of foreign JSBSim models being flown: name -> (Airframe, JSBSim root, aircraft folder)."""
+
+
+def register_airframe(fr: Airframe, root, aircraft_dir) -> None:
+    """Make ``airframe(fr.name)`` and the JSBSim bridge find a foreign model's identified airframe and files."""
+    _REGISTERED[fr.name] = (fr, root, aircraft_dir)
+
+
+def model_place(name: str):
+    """(JSBSim root, aircraft folder) of a registered foreign model, or None for the built-ins."""
+    entry = _REGISTERED.get(name)
+    return None if entry is None else (entry[1], entry[2])
+
+
 def airframe(name: str) -> Airframe:
-    """Look up the airframe data of a preset; ValueError lists the choices."""
+    """Look up the airframe data of a preset (or a registered foreign model); ValueError lists the choices."""
+    if name in _REGISTERED:
+        return _REGISTERED[name][0]
     key = str(name).strip().lower()
     if key not in AIRFRAMES:
         raise ValueError(f"aircraft = {name!r} is unknown: choose one of {', '.join(AIRFRAMES)}")

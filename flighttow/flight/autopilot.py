@@ -54,7 +54,7 @@ Thrust:
 (drag feed-forward from the preset's polar at the measured alpha, F_t = F . v_a/|v_a| the
 tangential tow force, climb term, PI on the airspeed error e_V = V_c - V; thrust, drag and F_t
 act along the air velocity v_a, in a uniform steady wind the air-relative energy balance is the
-exact one) and throttle = sqrt(T_c / T_avail(V)). hdot_a is the AIR-relative climb rate from the
+exact one) and throttle = the airframe's law at T_c / T_avail(V) (sqrt for the built-ins' turbine). hdot_a is the AIR-relative climb rate from the
 body axes, hdot_a = up . C_enu_b V (cos a cos b, sin b, sin a cos b); in steady air it equals
 v_z - w_z (calm and steady-wind laws unchanged). The vertical gust estimate is
 w_g = (v_z - w_z) - hdot_a (0 for a state without ``c_enu_b``).
@@ -250,7 +250,9 @@ def design_gains(ac: AircraftSpec, fr: Airframe, cmd: OrbitCommand, targets: Loo
         k_h=targets.alt_w**2, k_hd=2 * targets.alt_zeta * targets.alt_w, k_hi=targets.alt_ki_frac * targets.alt_w**3,
         k_v=targets.speed_k, k_vi=targets.speed_ki,
         k_mu=k_mu, k_p=k_p, k_mui=0.1 * k_mu * targets.roll_w,
-        k_a=k_a, k_q=k_q, k_ai=0.1 * k_a * targets.pitch_w,
+        # the alpha integrator must push the nose down for alpha above its command: with an airframe
+        # stiffer than the target (k_a < 0, e.g. an identified model) it uses w^2 / |M_de| instead
+        k_a=k_a, k_q=k_q, k_ai=0.1 * (k_a if k_a > 0 else targets.pitch_w**2 / abs(m_de)) * targets.pitch_w,
         k_b=k_b, k_rr=k_rr, k_bi=0.1 * k_b * targets.yaw_w,
     )
 
@@ -309,7 +311,7 @@ class OrbitAutopilot:
 
     def __post_init__(self):
         if self.targets is None:
-            self.targets = TARGETS[self.ac.name] if self.ac.name in TARGETS else TARGETS["light"]
+            self.targets = TARGETS.get(self.ac.name) or TARGETS[getattr(self.fr, "targets_class", "light")]
         self.set_command(self.cmd)
 
     def set_command(self, cmd: OrbitCommand) -> None:
@@ -442,7 +444,7 @@ class OrbitAutopilot:
         saturated = (ratio >= 1.0 and self._e_vf > 0) or (ratio <= 0.0 and self._e_vf < 0)
         if not saturated:
             self._i_v = min(max(self._i_v + self._e_vf * dt_s, -100.0), 100.0)
-        throttle = math.sqrt(min(max(ratio, 0.0), 1.0))
+        throttle = fr.throttle_for(ratio)
         return Commands(elevator, aileron, rudder, throttle, mu_c, alpha_c, t_c)
 
     def with_command(self, cmd: OrbitCommand) -> "OrbitAutopilot":

@@ -177,7 +177,7 @@ def start_on_orbit(fdm, ac: AircraftSpec, orbit: OrbitCommand, tow_force_enu_n=(
     tt = trim_turn(ac, r, v / r, h, (-fx, -d * fy, -fz))
     fr = airframe(ac.name)
     t_av = ac.power_max_w / max(v, fr.v_floor_m_s) if ac.power_limited else ac.thrust_max_n
-    throttle = math.sqrt(min(max(tt.thrust_n / t_av, 0.0), 1.0))
+    throttle = fr.throttle_for(tt.thrust_n / t_av)
     pos = (orbit.centre_enu_m[0] + r, orbit.centre_enu_m[1], h)
     vel = (0.0, d * v, 0.0)
     if wind_enu_m_s is not None:
@@ -223,7 +223,7 @@ def start_straight(fdm, ac: AircraftSpec, lead: OrbitCommand, theta0_rad: float,
     tt = trim_turn(ac, rb, v / rb, h, (-float(f @ er), -float(f @ et), -float(f[2])))
     fr = airframe(ac.name)
     t_av = ac.power_max_w / max(v, fr.v_floor_m_s) if ac.power_limited else ac.thrust_max_n
-    throttle = math.sqrt(min(max(tt.thrust_n / t_av, 0.0), 1.0))
+    throttle = fr.throttle_for(tt.thrust_n / t_av)
     pos = (lead.centre_enu_m[0] + rb * er[0], lead.centre_enu_m[1] + rb * er[1], h)
     fdm.set_initial_state(pos, tuple(v * et), bank_wind_rad=-d * tt.bank_rad, alpha_rad=tt.alpha_rad,
                           turn_rate_rad_s=d * v / rb, throttle=throttle)

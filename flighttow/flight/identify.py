@@ -49,7 +49,7 @@ from ..specs import AircraftSpec
 from ..units import G0
 from .jsbsim_fdm import JSBSimProbe
 
-IDENTIFY_VERSION = 1
+IDENTIFY_VERSION = 2
 """Bumped whenever the method changes, so stale cache entries are not reused."""
 TRIM_CL = tuple(np.round(np.arange(0.10, 2.4001, 0.05), 4))
 LINEAR_TOL = 0.02

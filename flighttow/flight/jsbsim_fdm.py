@@ -62,7 +62,7 @@ import numpy as np  # noqa: E402
 
 from ..geodesy import LocalFrame, enu_rotation
 from ..units import FT, G0, LBF
-from .airframes import airframe
+from .airframes import airframe, model_place
 
 ROOT_DIR = Path(__file__).resolve().parents[2]
 """The JSBSim root of the project (the repo); models live in ROOT_DIR / 'aircraft'."""
@@ -162,10 +162,10 @@ class JSBSimAircraft:
         self.airframe = airframe(name)
         self.frame = frame
         self.dt_s = float(dt_s)
-        root = Path(root)
+        root, adir = model_place(name) or (Path(root), Path(root) / "aircraft")
         fdm = jsbsim.FGFDMExec(str(root))
         fdm.set_debug_level(0)
-        ok = fdm.load_model_with_paths(name, str(root / "aircraft"), str(root / "engine"), str(root / "systems"))
+        ok = fdm.load_model_with_paths(name, str(adir), str(root / "engine"), str(root / "systems"))
         if not ok:
             raise RuntimeError(f"JSBSim could not load aircraft/{name}/{name}.xml")
         fdm.set_dt(self.dt_s)
@@ -227,6 +227,10 @@ class JSBSimAircraft:
         f.run_ic()
         f["propulsion/set-running"] = -1
         f["fcs/throttle-cmd-norm"] = float(throttle)
+        mixture = getattr(self.airframe, "mixture", None)
+        if mixture is not None:  # an identified model: its best mixture, constant-speed propellers at fine pitch
+            f["fcs/mixture-cmd-norm"] = float(mixture)
+            f["fcs/advance-cmd-norm"] = 1.0
         self.set_tow_force_enu((0.0, 0.0, 0.0))
         self.set_tow_force_body((0.0, 0.0, 0.0))
         if wind_enu_m_s is not None:
@@ -484,6 +488,7 @@ class JSBSimProbe:
             "izz_kg_m2": f["inertia/izz-slugs_ft2"] * slugft2, "ixz_kg_m2": f["inertia/ixz-slugs_ft2"] * slugft2,
             "area_m2": f["metrics/Sw-sqft"] * FT * FT, "span_m": f["metrics/bw-ft"] * FT,
             "chord_m": f["metrics/cbarw-ft"] * FT, "engines": self.n_engines,
+            "cg_in": [f["inertia/cg-x-in"], f["inertia/cg-y-in"], f["inertia/cg-z-in"]],
         }
 
     def _set_level_ic(self, altitude_m: float, airspeed_m_s: float, alpha_rad: float = 0.0) -> None:
@@ -553,3 +558,59 @@ class JSBSimProbe:
     def vt_m_s(self) -> float:
         """Current true airspeed, m/s (to check that a held run stayed put)."""
         return self.fdm["velocities/vt-fps"] * FT
+
+    def held_coefficients(self, altitude_m: float, airspeed_m_s: float, alpha_rad: float, beta_rad: float = 0.0,
+                          rates_b_rad_s=(0.0, 0.0, 0.0), controls=(0.0, 0.0, 0.0), throttle: float = 0.5,
+                          settle_s: float = 0.5) -> dict:
+        """Aerodynamic coefficients with the rigid body held (``_FREEZE``) at the state given.
+
+        ``controls`` = normalised (elevator, aileron, rudder) commands, held ``settle_s`` so the
+        flight control system's actuators reach them. Returns C_L, C_D, C_Y (body side force),
+        C_l, C_m, C_n (body moments about the CG over q S b, q S c, q S b).
+        """
+        f = self.fdm
+        for k, v in (("lat-geod-deg", 45.0), ("long-gc-deg", 0.0), ("h-sl-ft", altitude_m / FT), ("psi-true-deg", 0.0),
+                     ("phi-rad", 0.0), ("gamma-rad", 0.0), ("alpha-rad", alpha_rad), ("beta-rad", beta_rad),
+                     ("vt-fps", airspeed_m_s / FT), ("p-rad_sec", rates_b_rad_s[0]), ("q-rad_sec", rates_b_rad_s[1]),
+                     ("r-rad_sec", rates_b_rad_s[2])):
+            f[f"ic/{k}"] = v
+        f.run_ic()
+        saved = [f[p] for p in _FREEZE]
+        for p in _FREEZE:
+            f[p] = 0
+        f["fcs/elevator-cmd-norm"], f["fcs/aileron-cmd-norm"], f["fcs/rudder-cmd-norm"] = controls
+        f["fcs/pitch-trim-cmd-norm"] = f["fcs/roll-trim-cmd-norm"] = f["fcs/yaw-trim-cmd-norm"] = 0.0
+        for i in range(self.n_engines):
+            f[f"fcs/throttle-cmd-norm[{i}]"] = throttle
+        try:
+            for _ in range(max(1, int(round(settle_s / self.dt_s)))):
+                f.run()
+            qs = f["aero/qbar-psf"] * f["metrics/Sw-sqft"]
+            b, c = f["metrics/bw-ft"], f["metrics/cbarw-ft"]
+            out = {"cl": f["forces/fwz-aero-lbs"] / qs, "cd": f["forces/fwx-aero-lbs"] / qs,
+                   "cy": f["forces/fby-aero-lbs"] / qs, "cl_roll": f["moments/l-aero-lbsft"] / (qs * b),
+                   "cm": f["moments/m-aero-lbsft"] / (qs * c), "cn": f["moments/n-aero-lbsft"] / (qs * b),
+                   "alpha_rad": f["aero/alpha-rad"], "beta_rad": f["aero/beta-rad"]}
+        finally:
+            for p, v in zip(_FREEZE, saved):
+                f[p] = v
+        return out
+
+    def held_thrust_at_throttle(self, altitude_m: float, airspeed_m_s: float, alpha_rad: float, throttle: float,
+                                settle_s: float = 6.0, mixture: float = 1.0) -> float:
+        """Thrust (N, body x) at ``throttle`` with the rigid body held (as ``held_full_throttle``)."""
+        self._set_level_ic(altitude_m, airspeed_m_s, alpha_rad)
+        f = self.fdm
+        saved = [f[p] for p in _FREEZE]
+        for p in _FREEZE:
+            f[p] = 0
+        for i in range(self.n_engines):
+            f[f"fcs/throttle-cmd-norm[{i}]"] = throttle
+            f[f"fcs/mixture-cmd-norm[{i}]"] = mixture
+        try:
+            for _ in range(int(round(settle_s / self.dt_s))):
+                f.run()
+            return f["forces/fbx-prop-lbs"] * LBF
+        finally:
+            for p, v in zip(_FREEZE, saved):
+                f[p] = v
