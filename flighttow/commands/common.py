@@ -87,8 +87,8 @@ def format_table(rows, title: str = "") -> str:
 def add_aircraft_source_options(g):
     """``--towpoint-b-m`` and ``--identify-altitude``, beside ``--aircraft`` (any aircraft, issue 15)."""
     g.add_argument("--towpoint-b-m", type=float, nargs=3, default=None, metavar=("X", "Y", "Z"),
-                   help="tow point from the CG, body axes (x fwd, y right, z down), m (default: the preset's, "
-                        "or the CG of a JSBSim model flighttow did not write)")
+                   help="tow point from the CG, body axes (x fwd, y right, z down), m, of a JSBSim model flighttow "
+                        "did not write (default: its CG; a preset's tow point is fixed in its model)")
     g.add_argument("--identify-altitude", type=float, default=None, metavar="M",
                    help="altitude at which a JSBSim model's point-mass parameters are identified, m "
                         "(default: the orbit's towpoint altitude)")

@@ -48,7 +48,7 @@ left to the transient).
 
 from __future__ import annotations
 
-from .common import add_cable_options, add_command, format_table
+from .common import AIRCRAFT_HELP, add_aircraft_source_options, add_cable_options, add_command, format_table
 
 
 def mission_from_args(args):
@@ -67,7 +67,8 @@ def mission_from_args(args):
         drogue_gps_delay_s=args.drogue_gps_delay, drogue_gps_seed=args.drogue_gps_seed, keeper_gain=args.keeper_gain,
         length_m=args.length, diameter_mm=args.diameter_mm, masses=args.masses, material=args.material,
         drogue_mass_kg=args.drogue_mass, drogue_cda_m2=args.drogue_cda, drogue_altitude_m=args.drogue_altitude,
-        out_dir=args.out, records=RecordOptions.from_args(args),
+        out_dir=args.out, records=RecordOptions.from_args(args), identify_altitude_m=args.identify_altitude,
+        towpoint_b_m=None if args.towpoint_b_m is None else tuple(args.towpoint_b_m),
     )
 
 
@@ -187,6 +188,7 @@ def table(res: dict) -> str:
             ("commanded altitude, m", c["altitude_m"]),
             ("commanded airspeed, m/s", c["airspeed_m_s"]),
             ("orbit source", c["source"]),
+            ("aircraft parameters", res.get("aircraft_model", {}).get("parameters_from", "preset")),
             ("simulated, s", res["duration_s"]),
             ("wall, s", res["wall_s"]),
             ("real-time factor", res["realtime_factor"]),
@@ -197,7 +199,8 @@ def table(res: dict) -> str:
              "turn trim with the cable's pull and cable equilibrium at the flown orbit" if res["cable"]
              else "point-mass coordinated turn at the flown orbit")
     lines = [head, f"steady state, mean over the last whole orbits from {res['steady_from_s']:.0f} s (flown vs {basis}):"]
-    lines.append(f"  {'quantity':<18} {'flown':>14} {'predicted':>14} {'difference':>12}")
+    src = res.get("predictions_from", {})
+    lines.append(f"  {'quantity':<18} {'flown':>14} {'predicted':>14} {'difference':>12}  parameters from")
     for k, v in res["steady"].items():
         f = "-" if v["flown"] is None else f"{v['flown']:.6g}"
         p = "-" if v["predicted"] is None else f"{v['predicted']:.6g}"
@@ -205,7 +208,7 @@ def table(res: dict) -> str:
         if v["flown"] is not None and v["predicted"] is not None:
             dv = v["flown"] - v["predicted"]
             diff = f"{dv:+.3g}" if k.endswith("_deg") or k.endswith("altitude_m") or v["predicted"] == 0 else f"{100 * dv / v['predicted']:+.2f} %"
-        lines.append(f"  {k:<18} {f:>14} {p:>14} {diff:>12}")
+        lines.append(f"  {k:<18} {f:>14} {p:>14} {diff:>12}  {src.get(k, '-')}")
     lines += _wind_lines(res) + _drogue_lines(res) + _station_lines(res) + _kick_lines(res) + _start_lines(res)
     d = res["deviations"]
     lines.append(f"  largest deviations: radius {d['radius_min_m']:.2f}..{d['radius_max_m']:.2f} m, "
@@ -225,7 +228,8 @@ def register(sub):
         "aircraft limit. Writes flight.npz (time histories, decimated cable nodes) and plots into --out.",
         run, table,
     )
-    p.add_argument("--aircraft", required=True, metavar="NAME", help="aircraft preset: orion, light, fighter")
+    p.add_argument("--aircraft", required=True, metavar="NAME", help=AIRCRAFT_HELP + " (foreign models: single-engine)")
+    add_aircraft_source_options(p)
     p.add_argument("--duration", type=float, default=600.0, metavar="S", help="simulated time, s")
     p.add_argument("--dt", type=float, default=1.0 / 120.0, metavar="S", help="JSBSim time step, s")
     p.add_argument("--no-cable", action="store_true", help="fly without the cable")

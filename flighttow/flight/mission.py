@@ -42,6 +42,10 @@ from ..specs import AIRCRAFT, AircraftSpec, CableSpec, DrogueSpec, aircraft, che
 START_MODES = ("orbit", "straight")
 
 
+_FOREIGN_MODELS: dict = {}
+"""Foreign aircraft prepared for flight in this process: registered name -> AircraftModel."""
+
+
 @dataclass(frozen=True)
 class Mission:
     """One closed-loop flight of the orbit with the cable, validated on construction (SI units).
@@ -104,16 +108,13 @@ class Mission:
     out_dir: str | None = None
     records: RecordOptions = field(default_factory=RecordOptions)
     plots: bool = True
+    towpoint_b_m: tuple | None = None
+    identify_altitude_m: float | None = None
 
     def __post_init__(self):
         from .cosim import TURBULENCE
 
-        name = str(self.aircraft).strip()
-        if name.lower() not in AIRCRAFT and (name.lower().startswith("jsbsim:") or name.lower().endswith(".toml")
-                                              or Path(name).exists()):
-            raise ValueError(f"aircraft = {name!r}: simulate flies the presets only so far (orion, light, fighter); "
-                             "trim, optimize and identify take this aircraft")
-        aircraft(self.aircraft)
+        self._resolve_aircraft()
         chk = {
             "limit_margin": check_range("limit-margin", self.limit_margin, 0.0, 0.5),
             "duration_s": check_range("duration", self.duration_s, 1.0, 36000.0, unit="s"),
@@ -156,9 +157,36 @@ class Mission:
         if not isinstance(self.records, RecordOptions):
             raise ValueError(f"records = {self.records!r} must be a flighttow.records.RecordOptions")
 
+    def _resolve_aircraft(self) -> None:
+        """A foreign ``aircraft`` (jsbsim:NAME, a folder, a .toml) is identified and registered under its name
+        (``aircraft_source.prepare_flight``); ``aircraft`` then holds that name."""
+        name = str(self.aircraft).strip()
+        if name.lower() in AIRCRAFT or not (name.lower().startswith("jsbsim:") or name.lower().endswith(".toml")
+                                            or Path(name).exists()):
+            aircraft(self.aircraft)
+            return
+        from .aircraft_source import prepare_flight
+
+        model = prepare_flight(
+            name, cable=CableSpec(length_m=check_range("length", self.length_m, 0, 1e6, lo_open=True, unit="m"),
+                                  diameter_m=1e-3 if self.diameter_mm is None else self.diameter_mm * 1e-3,
+                                  n_masses=self.masses, material=material(self.material)),
+            drogue=DrogueSpec(self.drogue_mass_kg, self.drogue_cda_m2), limit_margin=self.limit_margin,
+            towpoint_b_m=self.towpoint_b_m, identify_altitude_m=self.identify_altitude_m, radius_m=self.radius_m,
+            omega_rad_s=self.omega_rad_s, altitude_m=self.altitude_m, drogue_altitude_m=self.drogue_altitude_m)
+        object.__setattr__(self, "aircraft", model.name)
+        _FOREIGN_MODELS[model.name] = model
+
+    @property
+    def aircraft_model(self) -> dict:
+        """The JSON ``aircraft_model`` of the aircraft flown (where its point-mass numbers came from)."""
+        if self.aircraft in _FOREIGN_MODELS:
+            return _FOREIGN_MODELS[self.aircraft].as_dict()
+        return {"name": self.aircraft, "source": "preset", "parameters_from": "preset", "identified": {}}
+
     @property
     def aircraft_spec(self) -> AircraftSpec:
-        """The aircraft preset."""
+        """The aircraft's point-mass spec (a preset, or a registered foreign aircraft)."""
         return aircraft(self.aircraft)
 
     @property
@@ -248,6 +276,8 @@ class MissionResult:
         duration = self.mission.duration_s
         out.update({
             "aircraft": self.mission.aircraft_spec.name,
+            "aircraft_model": self.mission.aircraft_model,
+            "predictions_from": predictions_from(self.mission.aircraft_model),
             "cable": self.mission.cable,
             "duration_s": duration,
             "dt_s": self.mission.dt_s,
@@ -443,6 +473,17 @@ def _station_summary(ac, comp, keeper, setup, res, design_s) -> dict:
         "rows": station_rows(res.wind, res.drogue, pred),
         "keeper": keeper.as_dict(),
     }
+
+
+def predictions_from(model: dict) -> dict:
+    """Where each predicted quantity's parameters came from: the aircraft's (preset/identified/description) or the cable's."""
+    ac = model["parameters_from"]
+    cable = "cable equilibrium (flighttow.equilibrium)"
+    return {"orbit_radius_m": "commanded", "omega_rad_s": "commanded", "altitude_m": "commanded",
+            "airspeed_m_s": "commanded", "bank_deg": f"point-mass trim with {ac} parameters",
+            "roll_deg": f"point-mass trim with {ac} parameters", "alpha_deg": f"point-mass trim with {ac} lift curve",
+            "thrust_n": f"point-mass trim with {ac} polar", "power_w": f"point-mass trim with {ac} polar",
+            "tow_tension_n": cable, "drogue_radius_m": cable, "drogue_altitude_m": cable}
 
 
 def fly_mission(mission: Mission, *, progress=None, log=None) -> MissionResult:
