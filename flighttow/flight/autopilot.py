@@ -240,8 +240,9 @@ def design_gains(ac: AircraftSpec, fr: Airframe, cmd: OrbitCommand, targets: Loo
     w = targets.yaw_w
     n_r_cl = -2 * 0.7 * w - y_b
     n_b_cl = w * w - y_b * n_r_cl
-    k_rr = (n_r_cl - n_r) / n_dr
-    k_b = (n_b_cl - n_b) / (-n_dr)
+    # an airframe already stiffer or better damped in yaw than the target (an identified model) keeps its own
+    k_rr = max(0.0, (n_r_cl - n_r) / n_dr)
+    k_b = max(0.0, (n_b_cl - n_b) / (-n_dr))
     # guidance
     om = cmd.omega_rad_s
     wr = targets.radial_w
@@ -253,7 +254,7 @@ def design_gains(ac: AircraftSpec, fr: Airframe, cmd: OrbitCommand, targets: Loo
         # the alpha integrator must push the nose down for alpha above its command: with an airframe
         # stiffer than the target (k_a < 0, e.g. an identified model) it uses w^2 / |M_de| instead
         k_a=k_a, k_q=k_q, k_ai=0.1 * (k_a if k_a > 0 else targets.pitch_w**2 / abs(m_de)) * targets.pitch_w,
-        k_b=k_b, k_rr=k_rr, k_bi=0.1 * k_b * targets.yaw_w,
+        k_b=k_b, k_rr=k_rr, k_bi=0.1 * (k_b if k_b > 0 else targets.yaw_w**2 / abs(n_dr)) * targets.yaw_w,
     )
 
 
