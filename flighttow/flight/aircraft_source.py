@@ -172,20 +172,21 @@ def prepare_flight(text: str, *, cable, drogue, limit_margin: float = 0.05, towp
             model = resolve_aircraft(text, round(h / 50.0) * 50.0, towpoint_b_m)
             register_aircraft(model.spec)
             orb = default_orbit(model.name, limit_margin, cable, drogue)
-        h, v = orb["altitude_m"], orb["radius_m"] * orb["omega_rad_s"]
+        h, r, w = orb["altitude_m"], orb["radius_m"], orb["omega_rad_s"]
     else:
-        h, v = altitude_m or h0, radius_m * omega_rad_s
+        h, r, w = altitude_m or h0, radius_m, omega_rad_s
     if model.source == "description":
         from .description import read_description, spec_and_airframe
 
         fr = spec_and_airframe(read_description(Path(text)), towpoint_b_m)[1]
         register_airframe(fr, Path(model.root), Path(model.aircraft_dir))
         return model
-    register_airframe(_flight_airframe(model, h, v), Path(model.root), _wrapped_dir(model))
+    register_airframe(_flight_airframe(model, h, r, w), Path(model.root), _wrapped_dir(model))
     return model
 
 
-def _flight_airframe(model: AircraftModel, altitude_m: float, airspeed_m_s: float):
+def _flight_airframe(model: AircraftModel, altitude_m: float, radius_m: float, omega_rad_s: float):
+    from ..trim import trim_turn
     from .identified_airframe import identify_airframe
     from .jsbsim_fdm import JSBSimProbe
 
@@ -194,7 +195,10 @@ def _flight_airframe(model: AircraftModel, altitude_m: float, airspeed_m_s: floa
                          "simulate flies single-engine foreign models only so far (trim and optimize take it)")
     probe = JSBSimProbe(model.name, model.root, model.aircraft_dir)
     probe.facts()
-    return identify_airframe(probe, model.spec, model.identification, altitude_m, airspeed_m_s, model.towpoint_b_m)
+    ac, v = model.spec, radius_m * omega_rad_s
+    t_full = ac.power_max_w / v if ac.power_limited else ac.thrust_max_n
+    ratio = trim_turn(ac, radius_m, omega_rad_s, altitude_m).thrust_n / t_full
+    return identify_airframe(probe, ac, model.identification, altitude_m, v, model.towpoint_b_m, ratio)
 
 
 def _wrapped_dir(model: AircraftModel) -> Path:

@@ -231,7 +231,7 @@ def design_gains(ac: AircraftSpec, fr: Airframe, cmd: OrbitCommand, targets: Loo
     m_q_cl = z_a - 2 * 0.8 * w
     m_a_cl = -w * w - z_a * m_q_cl
     k_q = (m_q_cl - m_q) / m_de
-    k_a = (m_a_cl - m_a) / m_de
+    k_a = max(0.0, (m_a_cl - m_a) / m_de)  # an airframe stiffer than the target keeps its own stiffness
     # yaw (Dutch roll, turn coordination)
     y_b = qbar * s * fr.cy_beta / (m * v)
     n_b = qbar * s * b * fr.cn_beta / izz

@@ -4,7 +4,8 @@ The orbit autopilot (``flighttow.flight.autopilot``) designs its gains and feed-
 ``Airframe`` (stability and control derivatives, inertia, control ranges, the lift curve's
 usable end). For a foreign model these are measured from JSBSim at the commanded orbit
 (altitude h, airspeed V, the alpha of the orbit's C_L) with the rigid body held
-(``JSBSimProbe.held_coefficients``), by central differences:
+(``JSBSimProbe.held_coefficients``, aerodynamic plus propulsive moments at the throttle of
+the orbit's point-mass trim), by central differences:
 
     C_m,alpha = dC_m/dalpha,  static margin = -C_m,alpha / C_L_alpha,  C_m0 = C_m - C_m,alpha alpha
     C_m,q = dC_m/d(q c / 2V),  C_m,de = dC_m/d(elevator command)     (elevator range 1: per command)
@@ -60,12 +61,12 @@ class IdentifiedAirframe(Airframe):
         return float(np.interp(min(max(ratio, 0.0), 1.0), ra, th))
 
 
-def _derivatives(probe, h, v, alpha, facts) -> dict:
-    """Central differences of the held coefficients (module docstring)."""
+def _derivatives(probe, h, v, alpha, facts, throttle) -> dict:
+    """Central differences of the held coefficients at the orbit's throttle (module docstring)."""
     b, c = facts["span_m"], facts["chord_m"]
 
     def at(**kw):
-        return probe.held_coefficients(h, v, kw.pop("alpha", alpha), **kw)
+        return probe.held_coefficients(h, v, kw.pop("alpha", alpha), throttle=throttle, **kw)
 
     def diff(key, lo, hi, step):
         return (hi[key] - lo[key]) / (2.0 * step)
@@ -104,8 +105,13 @@ def _throttle_table(probe, h, v, alpha, mixture) -> tuple:
     return tuple((float(t), float(f / full)) for t, f in pts)
 
 
-def identify_airframe(probe, ac: AircraftSpec, ident, altitude_m: float, airspeed_m_s: float, towpoint_b_m) -> IdentifiedAirframe:
-    """The ``IdentifiedAirframe`` of a foreign model at the orbit (module docstring)."""
+def identify_airframe(probe, ac: AircraftSpec, ident, altitude_m: float, airspeed_m_s: float, towpoint_b_m,
+                      thrust_ratio: float = 0.8) -> IdentifiedAirframe:
+    """The ``IdentifiedAirframe`` of a foreign model at the orbit (module docstring).
+
+    ``thrust_ratio``: the orbit's thrust over the full thrust (from the point-mass trim); the
+    derivatives are taken at that throttle, so C_m0 holds the thrust line's moment at the orbit.
+    """
     from ..atmosphere import isa
     from ..units import G0
 
@@ -114,7 +120,10 @@ def identify_airframe(probe, ac: AircraftSpec, ident, altitude_m: float, airspee
     q = 0.5 * float(isa(h)[2]) * v * v
     cl_orbit = min(1.5 * ac.mass_kg * G0 / (q * ac.area_m2), ac.cl_max)
     alpha = ac.alpha0_rad + cl_orbit / ac.cl_alpha
-    d = _derivatives(probe, h, v, alpha, facts)
+    table = _throttle_table(probe, h, v, alpha, facts.get("mixture", 1.0))
+    ratios = np.maximum.accumulate([p[1] for p in table])
+    throttle = float(np.interp(min(max(thrust_ratio, 0.0), 1.0), ratios, [p[0] for p in table]))
+    d = _derivatives(probe, h, v, alpha, facts, throttle)
     cma = d["cm_alpha"]
     if not cma < 0:
         raise ValueError(f"aircraft = {ac.name!r} is statically unstable in pitch at the orbit (C_m,alpha = {cma:.3f} /rad): "
@@ -134,7 +143,7 @@ def identify_airframe(probe, ac: AircraftSpec, ident, altitude_m: float, airspee
         cm_de=d["cm_de"], cn_beta=d["cn_beta"], cn_p=d["cn_p"], cn_r=d["cn_r"], cn_da=d["cn_da"], cn_dr=d["cn_dr"],
         elevator_max_rad=1.0, aileron_max_rad=1.0, rudder_max_rad=1.0,
         towpoint_b_m=tuple(float(x) for x in towpoint_b_m), v_floor_m_s=0.5 * v,
-        notes=f"identified from JSBSim at h {h:.0f} m, V {v:.1f} m/s", throttle_table=_throttle_table(probe, h, v, alpha, facts.get("mixture", 1.0)),
+        notes=f"identified from JSBSim at h {h:.0f} m, V {v:.1f} m/s, throttle {throttle:.2f}", throttle_table=table,
         mixture=float(facts.get("mixture", 1.0)), targets_class="light" if ac.power_limited or m < 5000 else "fighter",
     )
 

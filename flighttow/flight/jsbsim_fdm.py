@@ -566,7 +566,8 @@ class JSBSimProbe:
 
         ``controls`` = normalised (elevator, aileron, rudder) commands, held ``settle_s`` so the
         flight control system's actuators reach them. Returns C_L, C_D, C_Y (body side force),
-        C_l, C_m, C_n (body moments about the CG over q S b, q S c, q S b).
+        C_l, C_m, C_n (body moments about the CG over q S b, q S c, q S b: aerodynamic plus
+        propulsive, so the thrust line's and the propeller's moments at ``throttle`` are in them).
         """
         f = self.fdm
         for k, v in (("lat-geod-deg", 45.0), ("long-gc-deg", 0.0), ("h-sl-ft", altitude_m / FT), ("psi-true-deg", 0.0),
@@ -588,8 +589,10 @@ class JSBSimProbe:
             qs = f["aero/qbar-psf"] * f["metrics/Sw-sqft"]
             b, c = f["metrics/bw-ft"], f["metrics/cbarw-ft"]
             out = {"cl": f["forces/fwz-aero-lbs"] / qs, "cd": f["forces/fwx-aero-lbs"] / qs,
-                   "cy": f["forces/fby-aero-lbs"] / qs, "cl_roll": f["moments/l-aero-lbsft"] / (qs * b),
-                   "cm": f["moments/m-aero-lbsft"] / (qs * c), "cn": f["moments/n-aero-lbsft"] / (qs * b),
+                   "cy": f["forces/fby-aero-lbs"] / qs,
+                   "cl_roll": (f["moments/l-aero-lbsft"] + f["moments/l-prop-lbsft"]) / (qs * b),
+                   "cm": (f["moments/m-aero-lbsft"] + f["moments/m-prop-lbsft"]) / (qs * c),
+                   "cn": (f["moments/n-aero-lbsft"] + f["moments/n-prop-lbsft"]) / (qs * b),
                    "alpha_rad": f["aero/alpha-rad"], "beta_rad": f["aero/beta-rad"]}
         finally:
             for p, v in zip(_FREEZE, saved):
