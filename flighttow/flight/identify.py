@@ -49,7 +49,7 @@ from ..specs import AircraftSpec
 from ..units import G0
 from .jsbsim_fdm import JSBSimProbe
 
-IDENTIFY_VERSION = 2
+IDENTIFY_VERSION = 3
 """Bumped whenever the method changes, so stale cache entries are not reused."""
 TRIM_CL = tuple(np.round(np.arange(0.10, 2.4001, 0.05), 4))
 LINEAR_TOL = 0.02
@@ -216,6 +216,7 @@ def identify(name: str, root, aircraft_dir=None, altitude_m: float = 2000.0, lab
         "mass_kg": Fit(facts["mass_kg"], 0.0, "as loaded", "kg"),
         "area_m2": Fit(facts["area_m2"], 0.0, "as loaded", "m^2"),
         "span_m": Fit(facts["span_m"], 0.0, "as loaded", "m"),
+        **{k: Fit(facts[k], 0.0, "as loaded (about the CG, body axes)", "kg m^2") for k in ("ixx_kg_m2", "iyy_kg_m2", "izz_kg_m2")},
         "cl_alpha_per_rad": Fit(lift["cl_alpha"], lift["residual"], over_cl, "/rad"),
         "alpha0_rad": Fit(lift["alpha0"], lift["residual"] / lift["cl_alpha"], over_cl, "rad"),
         "cl_max_usable": Fit(lift["cl_usable"], 0.0, "largest trimmed C_L before the lift slope halves"),
