@@ -226,6 +226,10 @@ def identify(name: str, root, aircraft_dir=None, altitude_m: float = 2000.0, lab
         "k_induced": Fit(k, cd_res, over_cd),
         ("power_available_w" if power_limited else "thrust_available_n"): prop_fit,
     }
+    bad = [k for k, f in params.items() if not (math.isfinite(f.value) and math.isfinite(f.fit_residual))]
+    if bad or not lift["cl_alpha"] > 0 or not cd0 > 0 or not k > 0:
+        raise ValueError(f"aircraft = {label!r}: its level trims at {h:.0f} m give no usable point-mass model "
+                         f"(lift slope {lift['cl_alpha']:.3g} /rad, C_D0 {cd0:.3g}, K {k:.3g}{', not finite: ' + ', '.join(bad) if bad else ''})")
     facts["mixture"] = mixture
     return Identification(label, h, model_hash, power_limited, params, facts, trims, samples)
 
