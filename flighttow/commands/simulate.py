@@ -180,6 +180,7 @@ def _station_lines(res: dict) -> list[str]:
 def table(res: dict) -> str:
     """Readable validation table: flown vs predicted."""
     c = res["commanded"]
+    foreign = res.get("aircraft_model", {}).get("parameters_from", "preset") != "preset"
     head = format_table(
         [
             ("aircraft", res["aircraft"]),
@@ -187,8 +188,7 @@ def table(res: dict) -> str:
             ("commanded omega, rad/s", c["omega_rad_s"]),
             ("commanded altitude, m", c["altitude_m"]),
             ("commanded airspeed, m/s", c["airspeed_m_s"]),
-            ("orbit source", c["source"]),
-            ("aircraft parameters", res.get("aircraft_model", {}).get("parameters_from", "preset")),
+            ("orbit source", c["source"] + ("" if not foreign else f"; aircraft parameters {res['aircraft_model']['parameters_from']}")),
             ("simulated, s", res["duration_s"]),
             ("wall, s", res["wall_s"]),
             ("real-time factor", res["realtime_factor"]),
@@ -199,8 +199,11 @@ def table(res: dict) -> str:
              "turn trim with the cable's pull and cable equilibrium at the flown orbit" if res["cable"]
              else "point-mass coordinated turn at the flown orbit")
     lines = [head, f"steady state, mean over the last whole orbits from {res['steady_from_s']:.0f} s (flown vs {basis}):"]
-    src = res.get("predictions_from", {})
-    lines.append(f"  {'quantity':<18} {'flown':>14} {'predicted':>14} {'difference':>12}  parameters from")
+    # where the predictions' parameters came from: a column for identified or described aircraft (a
+    # preset's table stays as it was, tests/cli_golden.py; its JSON says "preset" in predictions_from)
+    foreign = res.get("aircraft_model", {}).get("parameters_from", "preset") != "preset"
+    src = res.get("predictions_from", {}) if foreign else {}
+    lines.append(f"  {'quantity':<18} {'flown':>14} {'predicted':>14} {'difference':>12}" + ("  parameters from" if foreign else ""))
     for k, v in res["steady"].items():
         f = "-" if v["flown"] is None else f"{v['flown']:.6g}"
         p = "-" if v["predicted"] is None else f"{v['predicted']:.6g}"
@@ -208,7 +211,7 @@ def table(res: dict) -> str:
         if v["flown"] is not None and v["predicted"] is not None:
             dv = v["flown"] - v["predicted"]
             diff = f"{dv:+.3g}" if k.endswith("_deg") or k.endswith("altitude_m") or v["predicted"] == 0 else f"{100 * dv / v['predicted']:+.2f} %"
-        lines.append(f"  {k:<18} {f:>14} {p:>14} {diff:>12}  {src.get(k, '-')}")
+        lines.append(f"  {k:<18} {f:>14} {p:>14} {diff:>12}" + (f"  {src.get(k, '-')}" if foreign else ""))
     lines += _wind_lines(res) + _drogue_lines(res) + _station_lines(res) + _kick_lines(res) + _start_lines(res)
     d = res["deviations"]
     lines.append(f"  largest deviations: radius {d['radius_min_m']:.2f}..{d['radius_max_m']:.2f} m, "
