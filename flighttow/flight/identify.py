@@ -7,7 +7,8 @@ model flighttow did not write, they are measured from JSBSim at the orbit's alti
 
 * mass, inertia, S, b, c: as JSBSim loaded them (``JSBSimProbe.facts``);
 * trim sweep: JSBSim's full trim in straight and level flight at h, at the speeds of
-  C_L = W / (q S) from 0.1 to 2.4 in steps of 0.05 (``TRIM_CL``). Each trim gives alpha and
+  C_L = W / (q S) from 0.1 to 2.4 in steps of 0.05 (``TRIM_CL``; stopped after three failures in a
+  row once four have converged: past the stall). Each trim gives alpha and
   C_L, C_D from JSBSim's own wind-axis aerodynamic forces over q S (elevator and trim drag
   included, as the aircraft flies);
 * lift curve: least squares line C_L = C_L_alpha (alpha - alpha_0) over the linear range,
@@ -143,13 +144,18 @@ def fit_polar(cl, cd):
 
 def _trim_sweep(probe: JSBSimProbe, h: float, weight_n: float, area_m2: float, mixture: float) -> list:
     rho = float(isa(h)[2])
-    out = []
+    out, misses = [], 0
     for c in TRIM_CL:
         v = math.sqrt(2.0 * weight_n / (rho * area_m2 * c))
         t = probe.level_trim(h, v, mixture)
         # a converged trim at the speed asked (JSBSim's trim does not change the speed)
         if t is not None and abs(t["airspeed_m_s"] - v) < 0.01 * v and t["cl"] > 0:
             out.append(t)
+            misses = 0
+        else:
+            misses += 1
+            if len(out) >= 4 and misses >= 3:  # past the stall: the rest would fail too
+                break
     return out
 
 
