@@ -50,6 +50,7 @@ from __future__ import annotations
 
 import contextlib
 import ctypes
+import io
 import math
 import os
 import sys
@@ -428,18 +429,22 @@ def default_root() -> Path:
 
 @contextlib.contextmanager
 def quiet_stdout():
-    """Send file descriptor 1 to /dev/null meanwhile: JSBSim's trim prints "Sorry, ... trimmable" to
-    C++'s stdout whatever the debug level, which would corrupt ``--json`` output."""
+    """Silence stdout meanwhile: JSBSim's trim prints "Sorry, ... trimmable" whatever the debug level,
+    which would corrupt ``--json`` output. The jsbsim module sends C++'s cout to Python's
+    ``sys.stdout``, so that is swapped for a discarded buffer; file descriptor 1 also goes to
+    /dev/null (C stdio emptied before it comes back) for anything written below Python."""
     sys.stdout.flush()
     libc = ctypes.CDLL(None)
     libc.fflush(None)
     saved = os.dup(1)
     null = os.open(os.devnull, os.O_WRONLY)
     try:
-        os.dup2(null, 1)
-        yield
+        with contextlib.redirect_stdout(io.StringIO()):
+            os.dup2(null, 1)
+            yield
+            sys.stdout.flush()
     finally:
-        libc.fflush(None)  # C++'s cout (synchronised with C stdio) is buffered: empty it into /dev/null
+        libc.fflush(None)
         os.dup2(saved, 1)
         os.close(saved)
         os.close(null)
