@@ -37,6 +37,7 @@ BASES = {
                  "--no-cable", "--masses", "20"],
     "replay": ["--masses", "20", "--to", "5"],
     "campaign": [str(Path(__file__).resolve().parents[1] / "examples" / "campaign_smoke.toml")],
+    "identify": ["--aircraft", "light"],
 }
 def _numeric_options():
     parser = build_parser()

@@ -42,6 +42,7 @@ from ..cable.numerics import RUN_DEFAULTS, cable_numerics, check_integrator, che
 from ..records import RecordOptions
 from ..outputs import check_outputs
 from ..specs import (
+    AIRCRAFT,
     ORBIT_RANGES,
     AircraftSpec,
     CableSpec,
@@ -57,6 +58,10 @@ from ..specs import (
 )
 
 START_MODES = ("orbit", "straight")
+
+
+_FOREIGN_MODELS: dict = {}
+"""Foreign aircraft prepared for flight in this process: registered name -> AircraftModel."""
 
 
 @dataclass(frozen=True)
@@ -128,11 +133,14 @@ class Mission:
     plots: bool = True
     lumping: str = RUN_DEFAULTS["lumping"]
     integrator: str = RUN_DEFAULTS["integrator"]
+    towpoint_b_m: tuple | None = None
+    identify_altitude_m: float | None = None
 
     def __post_init__(self):
         from .cosim import TURBULENCE
 
-        aircraft(self.aircraft)
+        if not self._foreign:
+            aircraft(self.aircraft)
         length, diameter, masses = check_cable_options(self.length_m, self.diameter_mm, self.masses)
         chk = {
             "limit_margin": check_range("limit-margin", self.limit_margin, 0.0, 0.5),
@@ -180,6 +188,7 @@ class Mission:
             check_range("keeper-gain", self.keeper_gain, 0.0, 1.0)
         if not isinstance(self.records, RecordOptions):
             raise ValueError(f"records = {self.records!r} must be a flighttow.records.RecordOptions")
+        self._resolve_aircraft()
         out = self.output_dir
         check_outputs({"--out (flight.npz)": out / "flight.npz", "--rrd": self.records.rrd, "--tlog": self.records.tlog},
                       folders={"--out": out})
@@ -197,11 +206,49 @@ class Mission:
             check_orbit(self.radius_m, self.omega_rad_s)
         if self.altitude_m is not None:
             out["altitude_m"] = check_range("altitude", self.altitude_m, 200.0, 15000.0, unit="m")
+        if self.identify_altitude_m is not None:
+            out["identify_altitude_m"] = check_range("identify-altitude", self.identify_altitude_m, 0.0, 20000.0, unit="m")
+        if self.towpoint_b_m is not None:
+            if len(self.towpoint_b_m) != 3:
+                raise ValueError(f"towpoint-b-m = {self.towpoint_b_m!r} must be three numbers X Y Z, m")
+            out["towpoint_b_m"] = tuple(check_range("towpoint-b-m", c, -100.0, 100.0, unit="m") for c in self.towpoint_b_m)
         return out
 
     @property
+    def _foreign(self) -> bool:
+        """True for an ``aircraft`` that names a JSBSim library model, a folder or a .toml (not yet registered)."""
+        name = str(self.aircraft).strip()
+        return name.lower() not in AIRCRAFT and (name.lower().startswith("jsbsim:") or name.lower().endswith(".toml")
+                                                 or Path(name).exists())
+
+    def _resolve_aircraft(self) -> None:
+        """A foreign ``aircraft`` (jsbsim:NAME, a folder, a .toml) is identified and registered under its name
+        (``aircraft_source.prepare_flight``, after every other option is checked); ``aircraft`` then holds that name."""
+        if not self._foreign:
+            return
+        name = str(self.aircraft).strip()
+        from .aircraft_source import prepare_flight
+
+        model = prepare_flight(
+            name, cable=CableSpec(length_m=check_range("length", self.length_m, 0, 1e6, lo_open=True, unit="m"),
+                                  diameter_m=1e-3 if self.diameter_mm is None else self.diameter_mm * 1e-3,
+                                  n_masses=self.masses, material=material(self.material)),
+            drogue=DrogueSpec(self.drogue_mass_kg, self.drogue_cda_m2), limit_margin=self.limit_margin,
+            towpoint_b_m=self.towpoint_b_m, identify_altitude_m=self.identify_altitude_m, radius_m=self.radius_m,
+            omega_rad_s=self.omega_rad_s, altitude_m=self.altitude_m, drogue_altitude_m=self.drogue_altitude_m)
+        object.__setattr__(self, "aircraft", model.name)
+        _FOREIGN_MODELS[model.name] = model
+
+    @property
+    def aircraft_model(self) -> dict:
+        """The JSON ``aircraft_model`` of the aircraft flown (where its point-mass numbers came from)."""
+        if self.aircraft in _FOREIGN_MODELS:
+            return _FOREIGN_MODELS[self.aircraft].as_dict()
+        return {"name": self.aircraft, "source": "preset", "parameters_from": "preset", "identified": {}}
+
+    @property
     def aircraft_spec(self) -> AircraftSpec:
-        """The aircraft preset."""
+        """The aircraft's point-mass spec (a preset, or a registered foreign aircraft)."""
         return aircraft(self.aircraft)
 
     @property
@@ -305,6 +352,8 @@ class MissionResult:
         duration = self.mission.duration_s
         out.update({
             "aircraft": self.mission.aircraft_spec.name,
+            "aircraft_model": self.mission.aircraft_model,
+            "predictions_from": predictions_from(self.mission.aircraft_model),
             "cable": self.mission.cable,
             "duration_s": duration,
             "dt_s": self.mission.dt_s,
@@ -666,6 +715,17 @@ def _predict_and_plot(m: Mission, rec, rec_path, res, cmd, comp, keeper) -> list
     from ..plots import plot_flight
 
     return plot_flight(rec, m.output_dir)
+
+
+def predictions_from(model: dict) -> dict:
+    """Where each predicted quantity's parameters came from: the aircraft's (preset/identified/description) or the cable's."""
+    ac = model["parameters_from"]
+    cable = "cable equilibrium (flighttow.equilibrium)"
+    return {"orbit_radius_m": "commanded", "omega_rad_s": "commanded", "altitude_m": "commanded",
+            "airspeed_m_s": "commanded", "bank_deg": f"point-mass trim with {ac} parameters",
+            "roll_deg": f"point-mass trim with {ac} parameters", "alpha_deg": f"point-mass trim with {ac} lift curve",
+            "thrust_n": f"point-mass trim with {ac} polar", "power_w": f"point-mass trim with {ac} polar",
+            "tow_tension_n": cable, "drogue_radius_m": cable, "drogue_altitude_m": cable}
 
 
 def fly_mission(mission: Mission, *, progress=None, log=None) -> MissionResult:
