@@ -7,7 +7,7 @@ line (exit 1), or refuse in one line naming the option the user gave (exit 2); n
 never hang (60 s alarm per case). argparse's own usage errors for non-numbers are left as they
 are (exit 2 with its usage line).
 
-Bases are chosen so that an accepted value costs little (20 lumped masses, short flights without
+Bases are chosen so that an accepted value costs little (20-30 lumped masses, short flights without
 the cable where the option does not need it, a one-case paper run); the options themselves are
 validated before any of that work in every command.
 """
@@ -34,8 +34,8 @@ BASES = {
                  "--max-evaluations", "2"],
     "paper": ["--cases", "baseline", "--aircraft", "light", "--no-sweeps", "--no-stability", "--workers", "1"],
     "simulate": ["--aircraft", "light", "--radius", "214.5", "--omega", "0.2455", "--altitude", "2900", "--duration", "2",
-                 "--no-cable", "--masses", "20"],
-    "replay": ["--masses", "20", "--to", "5"],
+                 "--no-cable", "--masses", "30"],
+    "replay": ["--masses", "30", "--to", "5"],
     "campaign": [str(Path(__file__).resolve().parents[1] / "examples" / "campaign_smoke.toml")],
     "identify": ["--aircraft", "light"],
 }
@@ -63,7 +63,7 @@ def tlog(tmp_path_factory):
     d = tmp_path_factory.mktemp("bad_input")
     path = d / "a.tlog"
     assert main(["simulate", "--aircraft", "light", "--duration", "20", "--out", str(d / "sim"), "--tlog", str(path),
-                 "--masses", "20"]) == 0
+                 "--masses", "30"]) == 0
     return path
 
 

@@ -261,6 +261,31 @@ def table(res: dict) -> str:
     return "\n".join(lines)
 
 
+def _add_wind_options(p) -> None:
+    """The wind, turbulence and station-keeping options."""
+    w = p.add_argument_group("wind and turbulence (default: calm air)")
+    w.add_argument("--wind-speed", type=float, default=None, metavar="M_S",
+                   help="steady wind speed, m/s (at --wind-ref-altitude when sheared), on the aircraft and every cable node; "
+                        "unset: calm air%(default).0s")
+    w.add_argument("--wind-from-deg", type=float, default=None, metavar="DEG",
+                   help="direction the wind blows FROM, degrees clockwise from north (meteorological; unset: 0)%(default).0s")
+    w.add_argument("--wind-shear-exponent", type=float, default=None, metavar="A",
+                   help="power-law profile w(z) = w_ref (z / z_ref)^A above the ground (unset: 0, uniform)%(default).0s")
+    w.add_argument("--wind-ref-altitude", type=float, default=None, metavar="M", help="reference altitude z_ref of the profile, m (unset: 10)%(default).0s")
+    w.add_argument("--turbulence", action="store_true", help="JSBSim's MIL-F-8785C (Dryden) turbulence on the aircraft")
+    w.add_argument("--turbulence-severity", default="light", metavar="LEVEL", help="light, moderate or severe")
+    w.add_argument("--turbulence-seed", type=int, default=1, metavar="N", help="JSBSim's random seed for the turbulence, in [0, 2147483647]")
+    k = p.add_argument_group("station keeping in a steady wind (with the cable and --start orbit)")
+    k.add_argument("--no-compensation", action="store_true",
+                   help="fly the circle centred on the target instead of the path that holds the drogue over it")
+    k.add_argument("--drogue-gps-rate", type=float, default=2.0, metavar="HZ", help="drogue GPS fix rate for the outer loop, Hz, in [0.1, 50]")
+    k.add_argument("--drogue-gps-noise", type=float, default=2.0, metavar="M", help="drogue GPS noise, 1 sigma per axis, m, in [0, 100]")
+    k.add_argument("--drogue-gps-delay", type=float, default=0.2, metavar="S", help="drogue GPS latency, s, in [0, 10]")
+    k.add_argument("--drogue-gps-seed", type=int, default=1, metavar="N", help="seed of the drogue GPS noise, in [0, 4294967295]")
+    k.add_argument("--keeper-gain", type=float, default=0.3, metavar="K",
+                   help="outer-loop gain in [0, 1]: fraction of the orbit's mean drogue error removed per orbit (0 holds the designed path)")
+
+
 def register(sub):
     """Add the ``simulate`` sub-command."""
     p = add_command(
@@ -295,27 +320,7 @@ def register(sub):
     p.add_argument("--transition-after", type=float, default=30.0, metavar="S",
                    help="with --start straight: time at which the orbit is commanded, s, in [0, --duration]")
     p.add_argument("--out", default=None, metavar="DIR", help="output folder (default: ./simulate-<aircraft>)")
-    w = p.add_argument_group("wind and turbulence (default: calm air)")
-    w.add_argument("--wind-speed", type=float, default=None, metavar="M_S",
-                   help="steady wind speed, m/s (at --wind-ref-altitude when sheared), on the aircraft and every cable node; "
-                        "unset: calm air%(default).0s")
-    w.add_argument("--wind-from-deg", type=float, default=None, metavar="DEG",
-                   help="direction the wind blows FROM, degrees clockwise from north (meteorological; unset: 0)%(default).0s")
-    w.add_argument("--wind-shear-exponent", type=float, default=None, metavar="A",
-                   help="power-law profile w(z) = w_ref (z / z_ref)^A above the ground (unset: 0, uniform)%(default).0s")
-    w.add_argument("--wind-ref-altitude", type=float, default=None, metavar="M", help="reference altitude z_ref of the profile, m (unset: 10)%(default).0s")
-    w.add_argument("--turbulence", action="store_true", help="JSBSim's MIL-F-8785C (Dryden) turbulence on the aircraft")
-    w.add_argument("--turbulence-severity", default="light", metavar="LEVEL", help="light, moderate or severe")
-    w.add_argument("--turbulence-seed", type=int, default=1, metavar="N", help="JSBSim's random seed for the turbulence, in [0, 2147483647]")
-    k = p.add_argument_group("station keeping in a steady wind (with the cable and --start orbit)")
-    k.add_argument("--no-compensation", action="store_true",
-                   help="fly the circle centred on the target instead of the path that holds the drogue over it")
-    k.add_argument("--drogue-gps-rate", type=float, default=2.0, metavar="HZ", help="drogue GPS fix rate for the outer loop, Hz, in [0.1, 50]")
-    k.add_argument("--drogue-gps-noise", type=float, default=2.0, metavar="M", help="drogue GPS noise, 1 sigma per axis, m, in [0, 100]")
-    k.add_argument("--drogue-gps-delay", type=float, default=0.2, metavar="S", help="drogue GPS latency, s, in [0, 10]")
-    k.add_argument("--drogue-gps-seed", type=int, default=1, metavar="N", help="seed of the drogue GPS noise, in [0, 4294967295]")
-    k.add_argument("--keeper-gain", type=float, default=0.3, metavar="K",
-                   help="outer-loop gain in [0, 1]: fraction of the orbit's mean drogue error removed per orbit (0 holds the designed path)")
+    _add_wind_options(p)
     add_cable_options(p, diameter_default=None)
     add_numerics_options(p, lumping_default="centred", integrator_default="implicit")
     from ..records import add_record_options
