@@ -391,6 +391,24 @@ def residual_of(model: CableModel, pos: np.ndarray, towpoint: np.ndarray, omega_
     return float(np.max(np.linalg.norm(acc, axis=1)) / scale)
 
 
+def _taut_edge(error, x_taut: float, x_slack: float, iterations: int = 60):
+    """The last drogue radius before the march goes slack, between ``x_taut`` (taut) and
+    ``x_slack`` (slack), by bisection; returns ``(x, error(x))`` there, or ``(x_slack, nan)``
+    when the boundary is not resolved."""
+    lo, hi = x_taut, x_slack
+    f_lo = error(lo)
+    for _ in range(iterations):
+        mid = 0.5 * (lo + hi)
+        f = error(mid)
+        if math.isnan(f):
+            hi = mid
+        else:
+            lo, f_lo = mid, f
+        if hi - lo <= 1e-12 * max(1.0, hi):
+            break
+    return (lo, f_lo) if not math.isnan(f_lo) and lo > x_taut else (x_slack, math.nan)
+
+
 ISA_TOP_M = 32000.0
 """Top of the ISA model (flighttow.atmosphere): no equilibrium is reported with its tow point above."""
 
@@ -431,6 +449,10 @@ def solve_equilibrium(
     bracket = None
     for x in grid[1:]:
         f = radius_error(x)
+        if math.isnan(f) and not math.isnan(prev_f):
+            # the march went slack between two scan points: the root may lie just below the
+            # slack boundary (coarse centred cables); find the boundary and look there
+            x, f = _taut_edge(radius_error, prev_x, x)
         if math.isnan(f):
             raise SolverError(
                 f"the cable goes slack in the inverse march (drogue radius {x:.4g} m): no taut "
