@@ -152,11 +152,12 @@ def test_steady_wind_carries_the_drogue_downwind():
 
 
 def test_cable_beyond_its_strength_stops_with_partial_record(tmp_path, capsys):
-    """A 0.2 mm cable on the light aircraft's orbit is far beyond its strength: simulate stops
-    at once saying what (the cable broke, tension vs strength) and when, exits 1, writes the
-    partial record."""
+    """A 0.15 mm cable on the light aircraft's orbit is far beyond its strength (99 N against 57 N):
+    simulate stops at once saying what (the cable broke, tension vs strength) and when, exits 1,
+    writes the partial record. (The 0.2 mm cable used before issue 12 pulls 99.8 N against its
+    100.5 N: only the paper lumping's 5 % excess at n = 20 had put it over.)"""
     code = main(["simulate", "--aircraft", "light", "--radius", str(LIGHT_R), "--omega", str(LIGHT_W),
-                 "--diameter-mm", "0.2", "--masses", "20", "--duration", "30", "--out", str(tmp_path)])
+                 "--diameter-mm", "0.15", "--masses", "20", "--duration", "30", "--out", str(tmp_path)])
     err = capsys.readouterr().err
     assert code == 1
     assert "broke" in err and "breaking strength" in err and "t = " in err

@@ -102,7 +102,7 @@ def run(args) -> dict:
     from ..design import optimize_orbit
 
     if args.wind_speed is not None:
-        return run_in_wind(args)
+        return {**run_in_wind(args), "lumping": "paper"}  # the design's cable: the paper lumping
 
     ac = aircraft_from_args(args)
     strength = None
@@ -119,6 +119,7 @@ def run(args) -> dict:
     out["material"] = cable.material.name
     out["drogue_mass_kg"] = args.drogue_mass
     out["drogue_cda_m2"] = args.drogue_cda
+    out["lumping"] = "paper"  # the paper's lumping, so that Tables 2-3 do not move
     return out
 
 
