@@ -25,8 +25,9 @@ orientation and its upper end (midpoint velocity omega z x p_mid, air at the mid
 
     T_k = T_{k-1} + m_k a_k - F^g_k - F^a_{k-1} / 2 - F^a_k(T_k) / 2
 
-is solved per node by fixed-point iteration (|dT| <= 1e-13 |T|, at most 200 sweeps: the drag
-of half a segment is small against the tension). The march ends at the towpoint's half node:
+is solved per node by damped Newton iteration (finite-difference 3x3 Jacobian, |residual| <=
+1e-13 |T|; for coarse cables half a segment's drag can exceed the tension, where plain
+fixed-point iteration diverges). The march ends at the towpoint's half node:
 the pull the aircraft applies, T_{n-1} + (m_{n-1}/2)(a_tow + g z) - F^a_{n-1} / 2, is
 ``CableEquilibrium.pull_rot_n`` (``tension_rot_n`` and ``top_tension_n`` report it).
 
@@ -149,6 +150,82 @@ def _half_drag(px, py, pz, tx, ty, tz, t, omega, ls, ea, diam, law, cn0, ct0, rh
 
 
 @njit(cache=True)
+def _node_residual(x, y, z, bx, by, bz, tx, ty, tz, omega, ls, ea, diam, law, cn0, ct0, rho_tab, sound_tab, half, nxt,
+                   g):
+    """g = T - b + F_k(T) / 2 (zero at the node's balance); False when T is not a tension."""
+    t = math.sqrt(tx * tx + ty * ty + tz * tz)
+    if not t > 0.0:
+        return False
+    _half_drag(x, y, z, tx, ty, tz, t, omega, ls, ea, diam, law, cn0, ct0, rho_tab, sound_tab, half, nxt)
+    g[0] = tx - bx + half[0]
+    g[1] = ty - by + half[1]
+    g[2] = tz - bz + half[2]
+    return True
+
+
+@njit(cache=True)
+def _solve3(a, b):
+    """-a^-1 b for a 3x3 a (Cramer's rule); NaN when a is singular."""
+    det = (a[0, 0] * (a[1, 1] * a[2, 2] - a[1, 2] * a[2, 1]) - a[0, 1] * (a[1, 0] * a[2, 2] - a[1, 2] * a[2, 0])
+           + a[0, 2] * (a[1, 0] * a[2, 1] - a[1, 1] * a[2, 0]))
+    out = np.empty(3)
+    if det == 0.0 or not det == det:
+        out[:] = math.nan
+        return out
+    for j in range(3):
+        m = a.copy()
+        m[:, j] = b
+        out[j] = -(m[0, 0] * (m[1, 1] * m[2, 2] - m[1, 2] * m[2, 1]) - m[0, 1] * (m[1, 0] * m[2, 2] - m[1, 2] * m[2, 0])
+                   + m[0, 2] * (m[1, 0] * m[2, 1] - m[1, 1] * m[2, 0])) / det
+    return out
+
+
+@njit(cache=True)
+def _node_tension(x, y, z, bx, by, bz, omega, ls, ea, diam, law, cn0, ct0, rho_tab, sound_tab, half, nxt):
+    """Solve T = b - F_k(T) / 2 for the tension of the segment above node k (centred march):
+    damped Newton with a finite-difference 3x3 Jacobian from the fixed-point guess (the half
+    segment's drag may exceed the tension for coarse cables, where plain iteration diverges).
+    Returns (converged, Tx, Ty, Tz)."""
+    g = np.empty(3)
+    g2 = np.empty(3)
+    jac = np.empty((3, 3))
+    tv = np.array([bx, by, bz])
+    if not _node_residual(x, y, z, bx, by, bz, tv[0], tv[1], tv[2], omega, ls, ea, diam, law, cn0, ct0, rho_tab,
+                          sound_tab, half, nxt, g):
+        return False, 0.0, 0.0, 0.0
+    tv -= half * 1.0  # the fixed-point step as the first guess
+    for _ in range(60):
+        if not _node_residual(x, y, z, bx, by, bz, tv[0], tv[1], tv[2], omega, ls, ea, diam, law, cn0, ct0,
+                              rho_tab, sound_tab, half, nxt, g):
+            return False, 0.0, 0.0, 0.0
+        tn = math.sqrt(tv[0] ** 2 + tv[1] ** 2 + tv[2] ** 2)
+        gn = math.sqrt(g[0] ** 2 + g[1] ** 2 + g[2] ** 2)
+        if gn <= 1e-13 * tn:
+            return True, tv[0], tv[1], tv[2]
+        d = 1e-7 * tn
+        for j in range(3):
+            tv[j] += d
+            _node_residual(x, y, z, bx, by, bz, tv[0], tv[1], tv[2], omega, ls, ea, diam, law, cn0, ct0, rho_tab,
+                           sound_tab, half, nxt, g2)
+            tv[j] -= d
+            for i in range(3):
+                jac[i, j] = (g2[i] - g[i]) / d
+        step = _solve3(jac, g)
+        if not step[0] == step[0]:
+            return False, 0.0, 0.0, 0.0
+        alpha = 1.0
+        while alpha > 1e-3:
+            tt = tv + alpha * step
+            if _node_residual(x, y, z, bx, by, bz, tt[0], tt[1], tt[2], omega, ls, ea, diam, law, cn0, ct0,
+                              rho_tab, sound_tab, half, nxt, g2):
+                if math.sqrt(g2[0] ** 2 + g2[1] ** 2 + g2[2] ** 2) < (1.0 - 0.25 * alpha) * gn:
+                    break
+            alpha *= 0.5
+        tv += alpha * step
+    return False, 0.0, 0.0, 0.0
+
+
+@njit(cache=True)
 def march_centred_kernel(rho_d, z_d, omega, f_end, mass, ls, ea, diam, cda, g, law, cn0, ct0, rho_tab, sound_tab, pos,
                          tvec, pull):
     """The march of Eqs. 33-36 with the centred lumping (module docstring); fills pos (n+1,3),
@@ -174,19 +251,8 @@ def march_centred_kernel(rho_d, z_d, omega, f_end, mass, ls, ea, diam, cda, g, l
             bx -= -c * (-omega * y) + f_end[0]
             by -= -c * (omega * x) + f_end[1]
             bz -= f_end[2]
-        tx, ty, tz = bx, by, bz
-        ok = False
-        for _ in range(200):
-            t = math.sqrt(tx * tx + ty * ty + tz * tz)
-            if not t > 0.0:
-                return k
-            _half_drag(x, y, z, tx, ty, tz, t, omega, ls, ea, diam, law, cn0, ct0, rho_tab, sound_tab, half, nxt)
-            ax, ay, az = bx - half[0], by - half[1], bz - half[2]
-            d = abs(ax - tx) + abs(ay - ty) + abs(az - tz)
-            tx, ty, tz = ax, ay, az
-            if d <= 1e-13 * t:
-                ok = True
-                break
+        ok, tx, ty, tz = _node_tension(x, y, z, bx, by, bz, omega, ls, ea, diam, law, cn0, ct0, rho_tab, sound_tab,
+                                       half, nxt)
         t = math.sqrt(tx * tx + ty * ty + tz * tz)
         if not ok or not t > 0.0:
             return k

@@ -30,6 +30,10 @@ The discretisations differ, and the test quantifies it rather than hiding it:
   n = 200 the tip radius agrees within 2 % with the drogue, and the top tension differs by the
   flighttow lumping error quoted above (checked to stay below 20 %).
 
+* Issue 12: flighttow's centred lumping (``lumping="centred"``, MoorDyn's own lumping) at the same
+  n = 200 is asserted within 1 % of MoorDyn's force at the towpoint (measured 137.17 vs 137.41 N
+  with the drogue, 43.89 vs 44.05 N bare) and within 2 m in tip depth.
+
 Also measured (not asserted): the MoorDyn coupled point moves as position + velocity x time
 within a coupling step, so coupling every 20 ms (not every internal step) kicks the undamped
 axial waves every 20 ms and shifts MoorDyn's mean top tension by +1 % (n = 200) to -4 % (n = 400).

@@ -54,7 +54,7 @@ def tow_run(tmp_path_factory):
     from flighttow.tow import simulate_tow
 
     res = simulate_tow(CableSpec(length_m=1000.0, n_masses=20), DrogueSpec(), 500.0, 0.12, 110.0,
-                       start="equilibrium", progress=False)
+                       start="equilibrium", progress=False, lumping="centred", integrator="implicit")  # = the CLI's
     rec = record_from_tow(res, lat0_deg=47.0, lon0_deg=8.0)
     path = tmp_path_factory.mktemp("rt") / "tow.tlog"
     mavlink.write_tlog(rec, path, rate_hz=10.0)

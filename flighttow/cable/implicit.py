@@ -513,11 +513,12 @@ def ros2_step(pos, vel, s0, h, dt, p0, v0, p1, v1, wind, z_ref, shear, z_ground,
 @njit(cache=True)
 def advance_implicit_kernel(pos, vel, dt, p0, v0, p1, v1, wind, z_ref, shear, z_ground, mass, seg_len, ea, diam, cda,
                             g, ground_z, law, cn0, ct0, rho_tab, sound_tab, lump, tension_limit, tol_p, tol_v,
-                            force_mean, tension, info, work):
+                            force_mean, tension, info, work, min_halving):
     """Advance pos/vel (n,3) by the caller's step dt (split when needed; module docstring).
 
     Returns the ``integrate.check_state`` status; ``info`` (2,) receives the number of
-    substeps and the largest error norm. ``work``: ``workspace(n)``.
+    substeps and the largest error norm. ``work``: ``workspace(n)``; ``min_halving``: split
+    into at least 2^min_halving substeps (the caller's ``dt_max``).
     """
     started = _cache_valid(pos, vel, p0, v0, mass, seg_len, work)
     work[4][0] = 0.0
@@ -528,7 +529,7 @@ def advance_implicit_kernel(pos, vel, dt, p0, v0, p1, v1, wind, z_ref, shear, z_
     for i in range(seg_len.shape[0]):
         total += seg_len[i]
     status = 0
-    for halving in range(MAX_HALVINGS + 1):
+    for halving in range(min(min_halving, MAX_HALVINGS), MAX_HALVINGS + 1):
         nsub = 1 << halving
         h = dt / nsub
         force_mean[:] = 0.0
@@ -567,13 +568,15 @@ class ImplicitCableIntegrator:
     ``tensions_n`` (n,), ``top_force_n`` (3,), ``substep_s`` (the step last taken), plus
     ``substeps`` (the split of the last caller step), ``reduced_steps`` (caller steps that had
     to be split) and ``steps``. ``segment_lengths_m`` (n,) and ``mass_kg`` (n,) may be changed
-    between steps (a winch); by default they come from the model.
+    between steps (a winch); by default they come from the model. ``dt_max`` (s): the largest
+    step taken (a caller step is split into 2^k substeps to stay below it; default none).
     """
 
     integrator = "implicit"
 
     def __init__(self, model: CableModel, pos, vel=None, *, t0: float = 0.0, tension_limit_n: float | None = None,
-                 check_slack: bool = True, tol_position: float = 0.01, tol_velocity_m_s: float = 0.5, **_ignored):
+                 check_slack: bool = True, tol_position: float = 0.01, tol_velocity_m_s: float = 0.5,
+                 dt_max: float | None = None, **_ignored):
         self.model = model
         self.pos = np.ascontiguousarray(np.array(pos, dtype=float))
         self.vel = np.zeros_like(self.pos) if vel is None else np.ascontiguousarray(np.array(vel, dtype=float))
@@ -586,6 +589,7 @@ class ImplicitCableIntegrator:
         self.check_slack = bool(check_slack)
         self.tol_position = float(tol_position)
         self.tol_velocity_m_s = float(tol_velocity_m_s)
+        self.dt_max_s = None if dt_max is None else float(dt_max)
         self.tensions_n = np.zeros(model.n)
         self.top_force_n = np.zeros(3)
         self.substep_s = math.nan
@@ -611,6 +615,7 @@ class ImplicitCableIntegrator:
             self.pos, self.vel, float(dt), p0, v0, p1, v1,
             *self._wind, self.mass_kg, self.segment_lengths_m, *self._params, self.tension_limit_n,
             self.tol_position, self.tol_velocity_m_s, out, self.tensions_n, info, self._work,
+            0 if self.dt_max_s is None else max(0, math.ceil(math.log2(dt / self.dt_max_s) - 1e-9)),
         )
         self.t += dt
         self.steps += 1
@@ -618,8 +623,8 @@ class ImplicitCableIntegrator:
         self.error_norm = float(info[1])
         self.substep_s = dt / self.substeps
         self.min_step_s = min(self.min_step_s, self.substep_s)
-        if self.substeps > 1:
-            self.reduced_steps += 1
+        if self.substeps > 1 and (self.dt_max_s is None or self.substep_s < 0.5 * self.dt_max_s):
+            self.reduced_steps += 1  # split by the error estimate, not only by dt_max
         if status == 0 and self.check_slack and 2 * int(np.sum(self.tensions_n == 0.0)) > self.model.n >= 4:
             status = 4
         if status:
@@ -648,4 +653,4 @@ def make_integrator(model: CableModel, pos, vel=None, *, integrator: str | None 
     if integrator == "implicit":
         return ImplicitCableIntegrator(model, pos, vel, **options)
     options = {k: v for k, v in options.items() if k not in ("tol_position", "tol_velocity_m_s")}
-    return CableIntegrator(model, pos, vel, **options)
+    return CableIntegrator(model, pos, vel, **options)  # its substep is below dt_max anyway

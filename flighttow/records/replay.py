@@ -122,6 +122,10 @@ def equilibrium_start(model: CableModel, cable, drogue, towpoint_m, radius_m: fl
     return p, v, eq
 
 
+REPLAY_STEP_MAX_S = 1.0 / 60.0
+"""Largest step of the implicit cable integrator in a replay (the flight's control step)."""
+
+
 def replay_cable(local: LocalTrack, cable, drogue, *, step_s: float = 0.05, start: str = "hanging",
                  node_rate_hz: float = 5.0, smoothing_m: float = 0.0, wind_enu_m_s=(0.0, 0.0, 0.0),
                  drogue_altitude_m: float | None = None, progress=None) -> ReplayResult:
@@ -165,7 +169,9 @@ def replay_cable(local: LocalTrack, cable, drogue, *, step_s: float = 0.05, star
         pos, vel = hanging_positions(model, p[0]), None
     # a slack cable is physics in a replay (the aircraft may sink faster than the drogue falls):
     # the integrator's slack-as-divergence check is off; the slack fraction is reported instead
-    integ = make_integrator(model, pos, vel, t0=t0, check_slack=False)  # numerics.default_integrator()
+    # numerics.default_integrator(); the implicit one steps at most REPLAY_STEP_MAX_S (the
+    # replay's exchange step is 0.05 s by default, the flight's control step 1/60 s)
+    integ = make_integrator(model, pos, vel, t0=t0, check_slack=False, dt_max=REPLAY_STEP_MAX_S)
     slack = np.zeros(n_steps + 1)
     drg = np.empty((n_steps + 1, 3))
     frc = np.empty((n_steps + 1, 3))
