@@ -146,6 +146,11 @@ class StabilityResult:
         w_ax = self.axial_frequency_rad_s
         return w_ax is not None and abs(mode.eigenvalue_nd.imag) * self.omega_rad_s > 0.5 * w_ax
 
+    def least_damped_cable_mode(self) -> Mode:
+        """The least-damped mode that is not an axial zig-zag mode (``is_axial``); the least-damped
+        of all when every mode held is axial."""
+        return next((m for m in self.modes if not self.is_axial(m)), self.modes[0])
+
     def mode_dict(self, number: int, mode: Mode) -> dict:
         """A mode's JSON entry: the contract keys, its number in the least-damped list (1 first),
         the frequency in rad/s and its period, and its kind (``cable`` or ``axial zig-zag``)."""

@@ -61,9 +61,9 @@ def compare_kick(rec, load, eq, kick_m: float) -> dict:
 
     st = stability_of(eq, n_modes=60)
     w = eq.omega_rad_s
-    c = eq.model.cable
-    modes = [m for m in st.modes if m.frequency_nd < c.material.wave_speed_m_s / c.segment_length_m / w] or st.modes
-    lam = modes[0].eigenvalue_nd * w
+    first = st.least_damped_cable_mode()  # below c / L_s: not the lumping's axial zig-zag modes
+    modes = [first] + [m for m in st.modes if m is not first and not st.is_axial(m)]
+    lam = first.eigenvalue_nd * w
     t_kick = load.kicked_at_s
     if t_kick is None:
         raise ValueError("kick: the kick time is after the end of the flight")

@@ -666,7 +666,8 @@ def _window_start(m: Mission, rec, setup, kick_time_s=None, eq=None) -> float:
     if m.kick_m and kick_time_s is not None and eq is not None and not m.windy:
         from ..stability import stability_of
 
-        tau = -1.0 / (stability_of(eq, n_modes=1).modes[0].eigenvalue_nd.real * eq.omega_rad_s)
+        mode = stability_of(eq, n_modes=60).least_damped_cable_mode()
+        tau = -1.0 / (mode.eigenvalue_nd.real * eq.omega_rad_s)
         t_settled = kick_time_s + KICK_SETTLE_TIME_CONSTANTS * tau
         if float(rec.t_s[-1]) - t_settled >= 2.0 * 2.0 * math.pi / omega:
             t_from = max(t_from, t_settled)
