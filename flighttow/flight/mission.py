@@ -536,12 +536,17 @@ class _FlightMonitor:
         return time.monotonic() >= self.next_wall_s
 
     def checkpoint(self, partial) -> None:
-        """Write the record so far (and flush the tlog)."""
-        if self.sink is not None and self.sink.writer is not None:
-            self.sink.writer.f.flush()
+        """Write the record so far (and flush the tlog); the next one waits at least ten times as
+        long as this one took, so checkpoints of a long record cost at most ~10 % of the flight."""
+        t0 = time.monotonic()
+        if self.sink is not None:
+            self.sink.flush()
+            if self.sink.writer is not None:
+                self.sink.writer.f.flush()
         _write_partial(self.m, partial, self.load, self.settings, self.start_unix_s)
         self.checkpoints += 1
-        self.next_wall_s = time.monotonic() + CHECKPOINT_WALL_S
+        now = time.monotonic()
+        self.next_wall_s = now + max(CHECKPOINT_WALL_S, 10.0 * (now - t0))
 
 
 def _keep_interrupted(m: Mission, exc, load, sink, settings: dict, start_unix_s: float) -> None:

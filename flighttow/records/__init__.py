@@ -115,7 +115,11 @@ class FlightTelemetry:
     (written as they come, ``mavlink.TlogWriter``, so an interrupted flight keeps its telemetry)
     and to the pymavlink URL ``url`` paced by ``pace`` (1 keeps real time, which throttles the
     simulation to it; 0 as fast as possible). ``close`` returns what was written for the JSON.
+    Without a live link the samples are encoded in batches of ``BATCH`` (``flush`` writes the
+    rest; ``close`` and the flight's checkpoints call it).
     """
+
+    BATCH = 50
 
     def __init__(self, *, tlog: str | None = None, url: str | None = None, pace: float = 1.0, rate_hz: float = 10.0,
                  lat0_deg: float, lon0_deg: float, h0_m: float = 0.0, load=None, settings: dict | None = None,
@@ -132,28 +136,44 @@ class FlightTelemetry:
         self.url = url
         self.load = load
         self._closed = None
+        self._buffer = []
 
     def __call__(self, fdm, st, force_enu_n) -> None:
-        """Encode the state and write/send it when the next telemetry sample is due."""
+        """Keep the state when it is the next telemetry sample; encode and write/send at once with a
+        live link, in batches of ``BATCH`` samples (vectorised encoding) for a tlog alone."""
         import numpy as np
 
-        if st.t_s + 1e-9 < self.stream.next_t_s:  # not due: nothing to encode (most control steps)
+        if not self.stream.due(st.t_s):  # most control steps
             return
+        self.stream.take(st.t_s)
         if self.stream.lever_arm_b_m is None:
             self.stream.lever_arm_b_m = [float(v) for v in fdm.towpoint_b_m]
         drogue = getattr(self.load, "drogue_enu_m", None)
-        packets = self.stream.push(
-            st.t_s, pos_enu_m=st.pos_enu_m, vel_enu_m_s=st.vel_enu_m_s, euler_rad=st.euler_rad,
-            rates_b_rad_s=st.rates_b_rad_s, airspeed_m_s=st.airspeed_m_s,
-            throttle=float(fdm.controls()["throttle"]),
-            tension_n=float(np.linalg.norm(force_enu_n)) if drogue is not None else None,
-            drogue_enu_m=drogue,
-        )
-        if packets:
-            if self.writer is not None:
-                self.writer.write(packets)
-            if self.link is not None:
-                self.link.send(packets)
+        self._buffer.append((float(st.t_s), np.array(st.pos_enu_m, dtype=float), np.array(st.vel_enu_m_s, dtype=float),
+                             np.array(st.euler_rad, dtype=float), np.array(st.rates_b_rad_s, dtype=float),
+                             float(st.airspeed_m_s), float(fdm.controls()["throttle"]),
+                             None if drogue is None else float(np.linalg.norm(force_enu_n)),
+                             None if drogue is None else np.array(drogue, dtype=float)))
+        if self.link is not None or len(self._buffer) >= self.BATCH:
+            self.flush()
+
+    def flush(self) -> None:
+        """Encode the kept samples and write/send their packets."""
+        import numpy as np
+
+        if not self._buffer:
+            return
+        cols = list(zip(*self._buffer))
+        self._buffer = []
+        has_cable = cols[7][0] is not None
+        packets = self.stream.encode(
+            np.array(cols[0]), pos_enu_m=np.array(cols[1]), vel_enu_m_s=np.array(cols[2]), euler_rad=np.array(cols[3]),
+            rates_b_rad_s=np.array(cols[4]), airspeed_m_s=np.array(cols[5]), throttle=np.array(cols[6]),
+            tension_n=np.array(cols[7]) if has_cable else None, drogue_enu_m=np.array(cols[8]) if has_cable else None)
+        if self.writer is not None:
+            self.writer.write(packets)
+        if self.link is not None:
+            self.link.send(packets)
 
     def start(self, fdm, st, force_enu_n) -> None:
         """The state at t = 0 (``cosim.fly`` calls this before the first step)."""
@@ -162,6 +182,7 @@ class FlightTelemetry:
     def close(self) -> dict:
         """Close the file and the link (once); returns ``{"tlog": {...}, "mavlink": {...}}`` of what was written."""
         if self._closed is None:
+            self.flush()
             out = {}
             if self.writer is not None:
                 out["tlog"] = {"path": self.writer.path, "records": self.writer.close()}

@@ -323,20 +323,35 @@ class TelemetryStream:
         self.t0_s = None
         self.next_t_s = -math.inf
 
-    def push(self, t_s: float, **state) -> list[tuple[int, bytes]]:
-        """The packets of the state at ``t_s`` if a sample is due, else []."""
-        if t_s + 1e-9 < self.next_t_s:
-            return []
-        out = []
+    def due(self, t_s: float) -> bool:
+        """True when the state at ``t_s`` is the next telemetry sample."""
+        return t_s + 1e-9 >= self.next_t_s
+
+    def take(self, t_s: float) -> None:
+        """Claim the sample at ``t_s`` (advance the grid); encode it later with ``encode``."""
         if self.t0_s is None:
             self.t0_s = float(t_s)
-            if self.settings:
-                out += self.encoder.settings_packets(t_s, self.settings)
         self.next_t_s = self.t0_s + (math.floor((t_s - self.t0_s) / self.dt_s + 1e-6) + 1) * self.dt_s
-        f = self.encoder.fields(t_s, **state)
-        out += self.encoder.packets(f, 0, secondary=self.k % self.every == 0, lever_arm_b_m=self.lever_arm_b_m)
-        self.k += 1
+
+    def encode(self, t_s, **states) -> list[tuple[int, bytes]]:
+        """The packets of claimed samples at ``t_s`` (N,), states as arrays (vectorised fields)."""
+        t = np.atleast_1d(np.asarray(t_s, dtype=float))
+        out = []
+        if self.k == 0 and self.settings and len(t):
+            out += self.encoder.settings_packets(float(t[0]), self.settings)
+        f = self.encoder.fields(t, **states)
+        for i in range(len(t)):
+            out += self.encoder.packets(f, i, secondary=self.k % self.every == 0, lever_arm_b_m=self.lever_arm_b_m)
+            self.k += 1
         return out
+
+    def push(self, t_s: float, **state) -> list[tuple[int, bytes]]:
+        """The packets of the state at ``t_s`` if a sample is due, else [] (``take`` + ``encode``)."""
+        if not self.due(t_s):
+            return []
+        self.take(t_s)
+        return self.encode([t_s], **{k: (None if v is None else np.asarray(v, dtype=float)[None])
+                                     for k, v in state.items()})
 
 
 class TlogWriter:
