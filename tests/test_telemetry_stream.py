@@ -71,3 +71,24 @@ def test_angles_and_sys_status_as_the_spec_and_ardupilot_give_them():
     assert s.onboard_control_sensors_present & ~s.onboard_control_sensors_health == 0  # all present ones healthy
     for bit in (m2.MAV_SYS_STATUS_SENSOR_3D_GYRO, m2.MAV_SYS_STATUS_SENSOR_GPS, m2.MAV_SYS_STATUS_AHRS):
         assert s.onboard_control_sensors_enabled & bit
+
+
+def test_batched_encoding_gives_the_same_bytes_as_one_state_at_a_time():
+    """The tlog-only path encodes 50 samples at once: byte for byte what ``push`` makes."""
+    rec = orbit_record(duration_s=12.0, rate_hz=10.0)
+    frame = LocalFrame(rec.lat0_deg, rec.lon0_deg, rec.h0_m)
+    tension = np.linalg.norm(rec.tow_force_enu_n, axis=1)
+    state = dict(pos_enu_m=rec.pos_enu_m, vel_enu_m_s=rec.vel_enu_m_s, euler_rad=rec.euler_rad,
+                 rates_b_rad_s=rec.rates_b_rad_s, airspeed_m_s=rec.airspeed_m_s, throttle=rec.throttle,
+                 tension_n=tension, drogue_enu_m=rec.drogue_enu_m)
+    one = mavlink.TelemetryStream(frame, start_unix_s=1.7e9, lever_arm_b_m=(0.1, 0.0, 0.2), settings={"masses": 20})
+    a = [p for k in range(rec.n_samples) for p in one.push(float(rec.t_s[k]), **{n: v[k] for n, v in state.items()})]
+    many = mavlink.TelemetryStream(frame, start_unix_s=1.7e9, lever_arm_b_m=(0.1, 0.0, 0.2), settings={"masses": 20})
+    b = []
+    for s0 in range(0, rec.n_samples, 50):
+        sl = slice(s0, s0 + 50)
+        for t in rec.t_s[sl]:
+            assert many.due(float(t))
+            many.take(float(t))
+        b += many.encode(rec.t_s[sl], **{n: v[sl] for n, v in state.items()})
+    assert a == b and len(a) > 121
