@@ -9,7 +9,8 @@ machine hits them alike:
 * ``checkpoints``: ``--tlog --rrd`` with a checkpoint (``flight_partial.npz`` and the rrd of the
   record so far) every ``--checkpoint-s`` seconds of wall time.
 
-Reported per variant: the best flight-loop wall time (``record.meta["wall_s"]``) and its overhead
+First the telemetry encoding alone (a synthetic orbit at 10 Hz): one state at a time, as for a
+live link, against batches of 50, as for a tlog alone. Then per variant: the best flight-loop wall time (``record.meta["wall_s"]``) and its overhead
 against ``none``, and the number of checkpoints written. The table goes to stdout, the numbers to
 ``--out`` (JSON).
 
@@ -59,6 +60,36 @@ def fly_once(variant: str, duration_s: float, masses: int, checkpoint_s: float, 
     return {"loop_wall_s": float(rec.meta["wall_s"]), "checkpoints": len(counts)}
 
 
+def encode_costs(duration_s: float, repeats: int) -> dict:
+    """Best wall time to encode a ``duration_s`` synthetic orbit at 10 Hz one state at a time
+    (``TelemetryStream.push``, the live path) and in batches of 50 (``take`` + ``encode``, the tlog path)."""
+    import numpy as np
+
+    from flighttow.geodesy import LocalFrame
+    from flighttow.records import mavlink
+    from flighttow.records.synthetic import orbit_record
+
+    rec = orbit_record(duration_s=duration_s, rate_hz=10.0)
+    state = dict(pos_enu_m=rec.pos_enu_m, vel_enu_m_s=rec.vel_enu_m_s, euler_rad=rec.euler_rad,
+                 rates_b_rad_s=rec.rates_b_rad_s, airspeed_m_s=rec.airspeed_m_s, throttle=rec.throttle,
+                 tension_n=np.linalg.norm(rec.tow_force_enu_n, axis=1), drogue_enu_m=rec.drogue_enu_m)
+    new = lambda: mavlink.TelemetryStream(LocalFrame(rec.lat0_deg, rec.lon0_deg, 0.0), start_unix_s=1.7e9)  # noqa: E731
+    one, batch = [], []
+    for _ in range(repeats):
+        st, t0 = new(), time.perf_counter()
+        for k in range(rec.n_samples):
+            st.push(float(rec.t_s[k]), **{n: v[k] for n, v in state.items()})
+        one.append(time.perf_counter() - t0)
+        st, t0 = new(), time.perf_counter()
+        for a in range(0, rec.n_samples, 50):
+            sl = slice(a, a + 50)
+            for t in rec.t_s[sl]:
+                st.take(float(t))
+            st.encode(rec.t_s[sl], **{n: v[sl] for n, v in state.items()})
+        batch.append(time.perf_counter() - t0)
+    return {"samples": rec.n_samples, "one_at_a_time_s": min(one), "batches_of_50_s": min(batch)}
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--duration", type=float, default=300.0, help="simulated seconds")
@@ -67,6 +98,7 @@ def main(argv=None) -> int:
     ap.add_argument("--checkpoint-s", type=float, default=2.0, help="wall seconds between checkpoints")
     ap.add_argument("--out", default="bench_streaming.json", help="JSON output file")
     a = ap.parse_args(argv)
+    enc = encode_costs(a.duration, a.repeats)
     variants = ("none", "tlog", "checkpoints")
     runs = {v: [] for v in variants}
     with tempfile.TemporaryDirectory() as tmp:
@@ -76,8 +108,10 @@ def main(argv=None) -> int:
     best = {v: min(r["loop_wall_s"] for r in runs[v]) for v in variants}
     result = {"duration_s": a.duration, "masses": a.masses, "checkpoint_s": a.checkpoint_s, "repeats": a.repeats,
               "load_average": os.getloadavg()[0], "time": time.strftime("%Y-%m-%d %H:%M:%S"),
-              "runs": runs, "best_loop_wall_s": best,
+              "encoding": enc, "runs": runs, "best_loop_wall_s": best,
               "overhead": {v: best[v] / best["none"] - 1.0 for v in variants}}
+    print(f"telemetry encoding, {enc['samples']} samples at 10 Hz (best of {a.repeats}): one state at a time "
+          f"{enc['one_at_a_time_s']:.3f} s (live path), batches of 50 {enc['batches_of_50_s']:.3f} s (tlog path)")
     print(f"simulate --aircraft light --duration {a.duration:g} --masses {a.masses} (flight loop, best of {a.repeats})")
     print(f"  {'variant':<12} {'loop wall, s':>12} {'overhead':>9} {'checkpoints':>12}")
     for v in variants:
