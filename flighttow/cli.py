@@ -18,7 +18,8 @@ import importlib
 import json
 import sys
 
-COMMANDS = ("equilibrium", "tow", "trim", "optimize", "paper", "simulate", "replay")
+COMMANDS = ("equilibrium", "tow", "trim", "optimize", "paper", "simulate", "replay", "plot", "campaign",
+            "identify")
 
 
 def build_parser() -> argparse.ArgumentParser:

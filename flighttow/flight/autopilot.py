@@ -54,7 +54,7 @@ Thrust:
 (drag feed-forward from the preset's polar at the measured alpha, F_t = F . v_a/|v_a| the
 tangential tow force, climb term, PI on the airspeed error e_V = V_c - V; thrust, drag and F_t
 act along the air velocity v_a, in a uniform steady wind the air-relative energy balance is the
-exact one) and throttle = sqrt(T_c / T_avail(V)). hdot_a is the AIR-relative climb rate from the
+exact one) and throttle = the airframe's law at T_c / T_avail(V) (sqrt for the built-ins' turbine). hdot_a is the AIR-relative climb rate from the
 body axes, hdot_a = up . C_enu_b V (cos a cos b, sin b, sin a cos b); in steady air it equals
 v_z - w_z (calm and steady-wind laws unchanged). The vertical gust estimate is
 w_g = (v_z - w_z) - hdot_a (0 for a state without ``c_enu_b``).
@@ -231,7 +231,7 @@ def design_gains(ac: AircraftSpec, fr: Airframe, cmd: OrbitCommand, targets: Loo
     m_q_cl = z_a - 2 * 0.8 * w
     m_a_cl = -w * w - z_a * m_q_cl
     k_q = (m_q_cl - m_q) / m_de
-    k_a = (m_a_cl - m_a) / m_de
+    k_a = max(0.0, (m_a_cl - m_a) / m_de)  # an airframe stiffer than the target keeps its own stiffness
     # yaw (Dutch roll, turn coordination)
     y_b = qbar * s * fr.cy_beta / (m * v)
     n_b = qbar * s * b * fr.cn_beta / izz
@@ -240,8 +240,9 @@ def design_gains(ac: AircraftSpec, fr: Airframe, cmd: OrbitCommand, targets: Loo
     w = targets.yaw_w
     n_r_cl = -2 * 0.7 * w - y_b
     n_b_cl = w * w - y_b * n_r_cl
-    k_rr = (n_r_cl - n_r) / n_dr
-    k_b = (n_b_cl - n_b) / (-n_dr)
+    # an airframe already stiffer or better damped in yaw than the target (an identified model) keeps its own
+    k_rr = max(0.0, (n_r_cl - n_r) / n_dr)
+    k_b = max(0.0, (n_b_cl - n_b) / (-n_dr))
     # guidance
     om = cmd.omega_rad_s
     wr = targets.radial_w
@@ -250,8 +251,10 @@ def design_gains(ac: AircraftSpec, fr: Airframe, cmd: OrbitCommand, targets: Loo
         k_h=targets.alt_w**2, k_hd=2 * targets.alt_zeta * targets.alt_w, k_hi=targets.alt_ki_frac * targets.alt_w**3,
         k_v=targets.speed_k, k_vi=targets.speed_ki,
         k_mu=k_mu, k_p=k_p, k_mui=0.1 * k_mu * targets.roll_w,
-        k_a=k_a, k_q=k_q, k_ai=0.1 * k_a * targets.pitch_w,
-        k_b=k_b, k_rr=k_rr, k_bi=0.1 * k_b * targets.yaw_w,
+        # the alpha integrator must push the nose down for alpha above its command: with an airframe
+        # stiffer than the target (k_a < 0, e.g. an identified model) it uses w^2 / |M_de| instead
+        k_a=k_a, k_q=k_q, k_ai=0.1 * (k_a if k_a > 0 else targets.pitch_w**2 / abs(m_de)) * targets.pitch_w,
+        k_b=k_b, k_rr=k_rr, k_bi=0.1 * (k_b if k_b > 0 else targets.yaw_w**2 / abs(n_dr)) * targets.yaw_w,
     )
 
 
@@ -309,7 +312,7 @@ class OrbitAutopilot:
 
     def __post_init__(self):
         if self.targets is None:
-            self.targets = TARGETS[self.ac.name] if self.ac.name in TARGETS else TARGETS["light"]
+            self.targets = TARGETS.get(self.ac.name) or TARGETS[getattr(self.fr, "targets_class", "light")]
         self.set_command(self.cmd)
 
     def set_command(self, cmd: OrbitCommand) -> None:
@@ -442,7 +445,7 @@ class OrbitAutopilot:
         saturated = (ratio >= 1.0 and self._e_vf > 0) or (ratio <= 0.0 and self._e_vf < 0)
         if not saturated:
             self._i_v = min(max(self._i_v + self._e_vf * dt_s, -100.0), 100.0)
-        throttle = math.sqrt(min(max(ratio, 0.0), 1.0))
+        throttle = fr.throttle_for(ratio)
         return Commands(elevator, aileron, rudder, throttle, mu_c, alpha_c, t_c)
 
     def with_command(self, cmd: OrbitCommand) -> "OrbitAutopilot":

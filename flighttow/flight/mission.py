@@ -38,9 +38,11 @@ import time
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
+from ..cable.numerics import RUN_DEFAULTS, cable_numerics, check_integrator, check_lumping
 from ..records import RecordOptions
 from ..outputs import check_outputs
 from ..specs import (
+    AIRCRAFT,
     ORBIT_RANGES,
     AircraftSpec,
     CableSpec,
@@ -56,6 +58,10 @@ from ..specs import (
 )
 
 START_MODES = ("orbit", "straight")
+
+
+_FOREIGN_MODELS: dict = {}
+"""Foreign aircraft prepared for flight in this process: registered name -> AircraftModel."""
 
 
 @dataclass(frozen=True)
@@ -81,6 +87,11 @@ class Mission:
     starts on that periodic state, and an outer loop on a drogue GPS (``drogue_gps_*``: rate Hz,
     1-sigma noise m, delay s, seed) trims the centre and altitude once per orbit with
     ``keeper_gain``.
+
+    Cable numerics (``flighttow.cable.numerics``): ``lumping`` ("centred" by default; "paper") and
+    ``integrator`` ("implicit" by default; "explicit") for everything the flight builds from the
+    cable (start state, predictions, periodic state, tow load); the default orbit's design stays
+    the paper's (paper lumping), as ``optimize`` computes it.
     """
 
     aircraft: str
@@ -120,11 +131,16 @@ class Mission:
     out_dir: str | None = None
     records: RecordOptions = field(default_factory=RecordOptions)
     plots: bool = True
+    lumping: str = RUN_DEFAULTS["lumping"]
+    integrator: str = RUN_DEFAULTS["integrator"]
+    towpoint_b_m: tuple | None = None
+    identify_altitude_m: float | None = None
 
     def __post_init__(self):
         from .cosim import TURBULENCE
 
-        aircraft(self.aircraft)
+        if not self._foreign:
+            aircraft(self.aircraft)
         length, diameter, masses = check_cable_options(self.length_m, self.diameter_mm, self.masses)
         chk = {
             "limit_margin": check_range("limit-margin", self.limit_margin, 0.0, 0.5),
@@ -151,6 +167,8 @@ class Mission:
             object.__setattr__(self, "kick_m", check_range("kick", self.kick_m, 0.0, 1000.0, unit="m"))
             if not self.cable:
                 raise ValueError("kick: --kick needs the cable (drop --no-cable)")
+        check_lumping(self.lumping)
+        check_integrator(self.integrator)
         if self.start not in START_MODES:
             raise ValueError(f"start = {self.start!r} is unknown: choose one of {', '.join(START_MODES)}")
         if self.start == "straight":
@@ -170,6 +188,7 @@ class Mission:
             check_range("keeper-gain", self.keeper_gain, 0.0, 1.0)
         if not isinstance(self.records, RecordOptions):
             raise ValueError(f"records = {self.records!r} must be a flighttow.records.RecordOptions")
+        self._resolve_aircraft()
         out = self.output_dir
         check_outputs({"--out (flight.npz)": out / "flight.npz", "--rrd": self.records.rrd, "--tlog": self.records.tlog},
                       folders={"--out": out})
@@ -187,11 +206,49 @@ class Mission:
             check_orbit(self.radius_m, self.omega_rad_s)
         if self.altitude_m is not None:
             out["altitude_m"] = check_range("altitude", self.altitude_m, 200.0, 15000.0, unit="m")
+        if self.identify_altitude_m is not None:
+            out["identify_altitude_m"] = check_range("identify-altitude", self.identify_altitude_m, 0.0, 20000.0, unit="m")
+        if self.towpoint_b_m is not None:
+            if len(self.towpoint_b_m) != 3:
+                raise ValueError(f"towpoint-b-m = {self.towpoint_b_m!r} must be three numbers X Y Z, m")
+            out["towpoint_b_m"] = tuple(check_range("towpoint-b-m", c, -100.0, 100.0, unit="m") for c in self.towpoint_b_m)
         return out
 
     @property
+    def _foreign(self) -> bool:
+        """True for an ``aircraft`` that names a JSBSim library model, a folder or a .toml (not yet registered)."""
+        name = str(self.aircraft).strip()
+        return name.lower() not in AIRCRAFT and (name.lower().startswith("jsbsim:") or name.lower().endswith(".toml")
+                                                 or Path(name).exists())
+
+    def _resolve_aircraft(self) -> None:
+        """A foreign ``aircraft`` (jsbsim:NAME, a folder, a .toml) is identified and registered under its name
+        (``aircraft_source.prepare_flight``, after every other option is checked); ``aircraft`` then holds that name."""
+        if not self._foreign:
+            return
+        name = str(self.aircraft).strip()
+        from .aircraft_source import prepare_flight
+
+        model = prepare_flight(
+            name, cable=CableSpec(length_m=check_range("length", self.length_m, 0, 1e6, lo_open=True, unit="m"),
+                                  diameter_m=1e-3 if self.diameter_mm is None else self.diameter_mm * 1e-3,
+                                  n_masses=self.masses, material=material(self.material)),
+            drogue=DrogueSpec(self.drogue_mass_kg, self.drogue_cda_m2), limit_margin=self.limit_margin,
+            towpoint_b_m=self.towpoint_b_m, identify_altitude_m=self.identify_altitude_m, radius_m=self.radius_m,
+            omega_rad_s=self.omega_rad_s, altitude_m=self.altitude_m, drogue_altitude_m=self.drogue_altitude_m)
+        object.__setattr__(self, "aircraft", model.name)
+        _FOREIGN_MODELS[model.name] = model
+
+    @property
+    def aircraft_model(self) -> dict:
+        """The JSON ``aircraft_model`` of the aircraft flown (where its point-mass numbers came from)."""
+        if self.aircraft in _FOREIGN_MODELS:
+            return _FOREIGN_MODELS[self.aircraft].as_dict()
+        return {"name": self.aircraft, "source": "preset", "parameters_from": "preset", "identified": {}}
+
+    @property
     def aircraft_spec(self) -> AircraftSpec:
-        """The aircraft preset."""
+        """The aircraft's point-mass spec (a preset, or a registered foreign aircraft)."""
         return aircraft(self.aircraft)
 
     @property
@@ -276,6 +333,7 @@ class MissionResult:
     wall_s: float = 0.0
     warnings: list = field(default_factory=list)
     ground: dict = field(default_factory=dict)
+    cable_integrator: dict | None = None
 
     def flown(self, quantity: str):
         """The flown steady value of a table row, e.g. ``flown("tow_tension_n")``."""
@@ -294,6 +352,8 @@ class MissionResult:
         duration = self.mission.duration_s
         out.update({
             "aircraft": self.mission.aircraft_spec.name,
+            "aircraft_model": self.mission.aircraft_model,
+            "predictions_from": predictions_from(self.mission.aircraft_model),
             "cable": self.mission.cable,
             "duration_s": duration,
             "dt_s": self.mission.dt_s,
@@ -309,7 +369,11 @@ class MissionResult:
             "cable_flown": self.record.meta.get("settings") or None,
             "ground": self.ground,
             "warnings": self.warnings,
+            "lumping": self.mission.lumping,
+            "integrator": self.mission.integrator,
         })
+        if self.cable_integrator is not None:
+            out["cable_integrator"] = self.cable_integrator
         return out
 
 
@@ -321,7 +385,8 @@ def _orbit(m: Mission, template: CableSpec, drogue: DrogueSpec) -> dict:
         return {"radius_m": m.radius_m, "omega_rad_s": m.omega_rad_s, "altitude_m": m.altitude_m,
                 "diameter_mm": m.diameter_mm if m.diameter_mm is not None else 1.0,
                 "drogue_altitude_m": m.drogue_altitude_m, "source": "command line"}
-    orb = default_orbit(m.aircraft_spec.name, m.limit_margin, template, drogue)
+    with cable_numerics(lumping="paper"):  # the paper's optimum, as ``optimize`` gives it
+        orb = default_orbit(m.aircraft_spec.name, m.limit_margin, template, drogue)
     for key, val in (("radius_m", m.radius_m), ("omega_rad_s", m.omega_rad_s), ("altitude_m", m.altitude_m)):
         if val is not None:
             orb[key] = val
@@ -633,7 +698,48 @@ def _station_summary(ac, comp, keeper, setup, res, design_s) -> dict:
     }
 
 
+def _predict_and_plot(m: Mission, rec, rec_path, res, cmd, comp, keeper) -> list:
+    """Put the predicted cable shape at the end of the run on the record (the equilibrium at the
+    flown orbit in calm air, the periodic solution in station keeping; ``flight.cable_shape``),
+    save it again and draw the figures; returns the figures' paths."""
+    from .cable_shape import attach_cable_prediction
+
+    if m.cable and comp is not None:
+        shift = [0.0, 0.0, 0.0]
+        if keeper is not None:  # the outer loop moved the designed orbit (cmd) to keeper.cmd
+            shift = [keeper.cmd.centre_enu_m[0] - cmd.centre_enu_m[0], keeper.cmd.centre_enu_m[1] - cmd.centre_enu_m[1],
+                     keeper.cmd.altitude_m - cmd.altitude_m]
+        attach_cable_prediction(rec, periodic=comp.state, shift_enu_m=shift,
+                                label="periodic solution (moved as the station keeper moved the orbit)")
+    elif m.cable and res.equilibrium is not None:
+        attach_cable_prediction(rec, equilibrium=res.equilibrium, label="equilibrium at the flown orbit")
+    if "cable_prediction" in rec.meta:
+        rec.save(rec_path)
+    if not m.plots:
+        return []
+    from ..plots import plot_flight
+
+    return plot_flight(rec, m.output_dir)
+
+
+def predictions_from(model: dict) -> dict:
+    """Where each predicted quantity's parameters came from: the aircraft's (preset/identified/description) or the cable's."""
+    ac = model["parameters_from"]
+    cable = "cable equilibrium (flighttow.equilibrium)"
+    return {"orbit_radius_m": "commanded", "omega_rad_s": "commanded", "altitude_m": "commanded",
+            "airspeed_m_s": "commanded", "bank_deg": f"point-mass trim with {ac} parameters",
+            "roll_deg": f"point-mass trim with {ac} parameters", "alpha_deg": f"point-mass trim with {ac} lift curve",
+            "thrust_n": f"point-mass trim with {ac} polar", "power_w": f"point-mass trim with {ac} polar",
+            "tow_tension_n": cable, "drogue_radius_m": cable, "drogue_altitude_m": cable}
+
+
 def fly_mission(mission: Mission, *, progress=None, log=None) -> MissionResult:
+    """Fly ``mission`` with its cable numerics (``Mission.lumping``/``integrator``); see ``_fly_mission``."""
+    with cable_numerics(mission.lumping, mission.integrator):
+        return _fly_mission(mission, progress=progress, log=log)
+
+
+def _fly_mission(mission: Mission, *, progress=None, log=None) -> MissionResult:
     """Fly ``mission`` and validate what it settled to; returns a ``MissionResult``.
 
     Raises ValueError (naming the option) for an orbit or start the models refuse, before the
@@ -656,6 +762,7 @@ def fly_mission(mission: Mission, *, progress=None, log=None) -> MissionResult:
     settings = _run_settings(m, setup, cable, drogue, eq, comp)
     rec, streamed = _fly(m, setup, load, progress, keeper, settings)
     wall = time.perf_counter() - t0
+    integ = getattr(load, "integ", None)
     out_dir = m.output_dir
     out_dir.mkdir(parents=True, exist_ok=True)
     t_from = _window_start(m, rec, setup, getattr(load, "kicked_at_s", None), eq)
@@ -664,14 +771,11 @@ def fly_mission(mission: Mission, *, progress=None, log=None) -> MissionResult:
         rec.meta["station_keeping"] = {"target_enu_m": [float(v) for v in comp.target_enu_m], "window_from_s": t_from,
                                        "period_s": comp.path.period_s,
                                        "predicted_drogue_enu_m": st.drogue_enu_m[:-1].tolist()}
+    if m.cable:
+        rec.commanded.setdefault("drogue_altitude_m", orb["drogue_altitude_m"])
     rec_path = out_dir / "flight.npz"
     rec.save(rec_path)
     res_records = dict(write_records(replace(m.records, mavlink=None, tlog=None), rec), **streamed)
-    plots = []
-    if m.plots:
-        from ..plots import plot_flight
-
-        plots = plot_flight(rec, out_dir)
     sv = steady_values(rec, t_from)
     steady = orbit_rows(sv, cmd)
     res = MissionResult(m, rec, {}, steady, t_from, {}, start_equilibrium=eq if steq is None else steq)
@@ -704,6 +808,7 @@ def fly_mission(mission: Mission, *, progress=None, log=None) -> MissionResult:
         res.kick = compare_kick(rec, load, eqk, m.kick_m)
     res.settling = settling(rec, t_from, cmd.omega_rad_s, (cmd if keeper is None else keeper.cmd).centre_enu_m,
                             m.cable, start=res.start, kick=res.kick)
+    plots = _predict_and_plot(m, rec, rec_path, res, cmd, comp, keeper)
     res.records = res_records
     res.wall_s = wall
     res.commanded = {
@@ -726,4 +831,5 @@ def fly_mission(mission: Mission, *, progress=None, log=None) -> MissionResult:
             rec.t_s, rec.drogue_enu_m[:, 2], 0.0, t_nodes_s=rec.t_nodes_s,
             nodes_z_m=rec.nodes_enu_m[..., 2] if rec.nodes_enu_m.size else None,
             where="sea level" + (", the --ground plane" if m.ground else ", no ground contact"))
+    res.cable_integrator = integ.report() if integ is not None else None
     return res

@@ -5,7 +5,7 @@ records):
 
 * ``replay_cable(local, cable, drogue, ...)``: the towpoint follows the C2 spline
   (``track.SmoothTrack``) through the track's towpoint positions; every ``step_s`` the
-  integrator (``cable.integrate.CableIntegrator``) advances with the spline's position and
+  integrator (``cable.implicit.make_integrator``: the run's ``cable_numerics``) advances with the spline's position and
   velocity at both ends of the step (its cubic Hermite towpoint then matches the spline to
   O(step^4)). Start: the cable hanging at rest below the first towpoint (``"hanging"``), the
   rotating-frame equilibrium of the fitted orbit (``"equilibrium"``, see ``equilibrium_start``),
@@ -29,7 +29,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..cable.integrate import CableIntegrator
+from ..cable.implicit import make_integrator
 from ..cable.model import CableModel, hanging_positions
 from ..errors import SimulationError, SolverError
 from .track import LocalTrack, SmoothTrack, fit_circle, interp_angles
@@ -37,7 +37,8 @@ from .track import LocalTrack, SmoothTrack, fit_circle, interp_angles
 
 @dataclass
 class ReplayResult:
-    """Time histories of a replay (``t_s`` since the log's first position sample)."""
+    """Time histories of a replay (``t_s`` since the log's first position sample); ``equilibrium``:
+    the ``CableEquilibrium`` of the fitted orbit it started from (None from a hanging start)."""
 
     t_s: np.ndarray
     towpoint_enu_m: np.ndarray
@@ -50,6 +51,7 @@ class ReplayResult:
     substep_s: float
     start: str
     info: dict = field(default_factory=dict)
+    equilibrium: object = None
 
     @property
     def tension_n(self) -> np.ndarray:
@@ -147,7 +149,7 @@ def replay_cable(local: LocalTrack, cable, drogue, *, step_s: float = 0.05, star
     v = spline.velocity(t)
     model = CableModel.from_specs(cable, drogue, wind_enu_m_s)
     info = {"start_requested": start}
-    pos, vel = None, None
+    pos, vel, eq = None, None, None
     if start in ("equilibrium", "auto"):
         r, w, _ = orbit_estimate(local.t_s, local.towpoint_enu_m)
         centre = (0.0, 0.0)
@@ -176,7 +178,7 @@ def replay_cable(local: LocalTrack, cable, drogue, *, step_s: float = 0.05, star
         pos, vel = hanging_positions(model, p[0]), None
     # a slack cable is physics in a replay (the aircraft may sink faster than the drogue falls):
     # the integrator's slack-as-divergence check is off; the slack fraction is reported instead
-    integ = CableIntegrator(model, pos, vel, t0=t0, check_slack=False)
+    integ = make_integrator(model, pos, vel, t0=t0, check_slack=False)  # numerics.default_integrator()
     slack = np.zeros(n_steps + 1)
     drg = np.empty((n_steps + 1, 3))
     frc = np.empty((n_steps + 1, 3))
@@ -205,10 +207,12 @@ def replay_cable(local: LocalTrack, cable, drogue, *, step_s: float = 0.05, star
     frc[0] = frc[1] if n_steps >= 1 else 0.0
     info["slack_fraction_max"] = float(slack.max())
     info["slack_time_s"] = float(step_s * np.count_nonzero(slack > 0.5))
+    info["lumping"] = model.lumping
+    info["cable_integrator"] = integ.report()
     return ReplayResult(
         t_s=t, towpoint_enu_m=p, towpoint_vel_enu_m_s=v, drogue_enu_m=drg, force_enu_n=frc,
         t_nodes_s=np.array(t_nodes), nodes_enu_m=np.array(nodes), wall_s=time.perf_counter() - wall0,
-        substep_s=integ.substep_s, start=start, info=info)
+        substep_s=integ.substep_s, start=start, info=info, equilibrium=eq if start == "equilibrium" else None)
 
 
 def replay_record(local: LocalTrack, result: ReplayResult | None = None, *, airspeed_m_s=None,
