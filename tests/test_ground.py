@@ -83,7 +83,7 @@ def test_replay_of_the_sitl_log_puts_the_ground_at_home_and_warns():
 def test_simulate_below_ground_warns(tmp_path, capsys):
     from flighttow.cli import main
 
-    assert main(["simulate", "--aircraft", "light", "--duration", "20", "--masses", "20", "--drogue-altitude", "-40",
+    assert main(["simulate", "--aircraft", "light", "--duration", "20", "--masses", "50", "--drogue-altitude", "-40",
                  "--out", str(tmp_path), "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert out["ground"]["drogue_min_altitude_m"] < -30.0

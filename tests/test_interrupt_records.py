@@ -28,7 +28,7 @@ def _interrupt(tmp_path, sig, **env_extra):
     tlog, rrd, out = tmp_path / "x.tlog", tmp_path / "x.rrd", tmp_path / "out"
     env = dict(os.environ, PYTHONPATH=str(ROOT), **env_extra)
     proc = subprocess.Popen(
-        [sys.executable, "-m", "flighttow.cli", "simulate", "--aircraft", "light", "--masses", "20",
+        [sys.executable, "-m", "flighttow.cli", "simulate", "--aircraft", "light", "--masses", "50",
          "--duration", "600", "--tlog", str(tlog), "--rrd", str(rrd), "--out", str(out)],
         env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     deadline = time.time() + 120

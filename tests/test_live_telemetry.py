@@ -27,7 +27,7 @@ def test_simulate_streams_live_mavlink(tmp_path):
 
     th = threading.Thread(target=listen, daemon=True)
     th.start()
-    code = main(["simulate", "--aircraft", "light", "--duration", "20", "--masses", "20", "--tlog", str(tmp_path / "f.tlog"),
+    code = main(["simulate", "--aircraft", "light", "--duration", "20", "--masses", "50", "--tlog", str(tmp_path / "f.tlog"),
                  "--mavlink", f"udpout:127.0.0.1:{port}", "--pace", "0", "--out", str(tmp_path), "--json"])
     time.sleep(1.0)
     stop.set()

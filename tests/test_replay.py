@@ -71,7 +71,8 @@ def test_round_trip_reproduces_drogue_path_and_tension(tow_run, tmp_path, capsys
     start = "equilibrium"
     res, path = tow_run
     rrd = tmp_path / "rt.rrd"
-    out = run_json(capsys, path, *CABLE, "--start", start, "--rrd", rrd)
+    # the tow run used the library's numerics (paper lumping, explicit integrator): the replay too
+    out = run_json(capsys, path, *CABLE, "--start", start, "--rrd", rrd, "--lumping", "paper", "--integrator", "explicit")
     assert out["orbiting"] and abs(out["towpoint_radius_m"] - 500.0) < 0.5
     assert out["samples"] == 1101 and abs(out["duration_s"] - 110.0) < 1e-3
     # replayed drogue from the rrd (world/drogue points), mapped into the tow run's frame

@@ -25,7 +25,8 @@ window, for logs written by flighttow), ``records`` (files written), ``wall_s``,
 ``start_note`` (why ``auto`` chose hanging) and, from an equilibrium start, ``start_orbit_radius_m``,
 ``start_omega_rad_s``, ``start_equilibrium_drogue_radius_m``, ``start_equilibrium_top_tension_n``;
 ``start_orbit_source`` when the start came from the log's settings; ``cable`` (the cable and drogue
-replayed, ``from_log``: the options taken from the log's settings); ``ground_altitude_m``,
+replayed, ``from_log``: the options taken from the log's settings); ``step_s``, ``lumping``,
+``integrator`` and ``numerics_from_log`` (those taken from the log's settings); ``ground_altitude_m``,
 ``ground_source``, ``drogue_min_altitude_m``, ``drogue_below_ground_s``, ``cable_min_altitude_m``
 (``flighttow.ground``: the warnings name a drogue or cable more than 1 m below the ground, a cable
 slack for over 10 % of the window, a peak tension over half the breaking tension).
@@ -60,7 +61,8 @@ def register(sub):
     r.add_argument("--start", choices=("auto", "hanging", "equilibrium"), default="auto",
                    help="cable initial state: hanging at rest, the equilibrium of the fitted orbit, or auto "
                         "(default: the equilibrium when the window starts on an orbit, else hanging)")
-    r.add_argument("--step", type=float, default=0.05, metavar="S", help="towpoint exchange step, s")
+    r.add_argument("--step", type=float, default=None, metavar="S",
+                   help="towpoint exchange step, s (default: the flight's control step from a flighttow log, else 0.05)")
     r.add_argument("--lever-arm", type=float, nargs=3, default=None, metavar=("X", "Y", "Z"),
                    help="towpoint from the CG in body axes forward/right/down, m "
                         "(default: the log's tow_arm_x/y/z channels, else 0 0 0)")
@@ -80,7 +82,9 @@ def register(sub):
                    help="--mavlink speed: 1 real time, 2 twice as fast, 0 as fast as possible")
     o.add_argument("--cable-rate", type=float, default=5.0, metavar="HZ", help="cable shapes per second in the rrd")
     _cable_options_from_log(p)
-    add_numerics_options(p, lumping_default="centred", integrator_default="implicit")
+    g = add_numerics_options(p, lumping_default="centred", integrator_default="implicit")
+    g.description = "not given: the flight's, from a flighttow log's settings, else centred and implicit"
+    p.set_defaults(lumping=None, integrator=None)  # not given: the flight's, from a flighttow log
     return p
 
 
@@ -112,13 +116,13 @@ def replay_from_args(args):
         log=args.log, t_from_s=args.t_from, t_to_s=args.t_to, mode=args.mode, view_only=args.view_only,
         start=args.start, step_s=args.step, lever_arm_b_m=args.lever_arm, smoothing_m=args.smooth,
         retime=not args.no_retime, cable_options=given, ground_altitude_m=args.ground_altitude, record=args.record, rrd=args.rrd, tlog=args.tlog,
-        mavlink=args.mavlink, pace=args.pace, cable_rate_hz=args.cable_rate,
+        mavlink=args.mavlink, pace=args.pace, cable_rate_hz=args.cable_rate, lumping=args.lumping,
+        integrator=args.integrator,
     )
 
 
 def run(args) -> dict:
     """Build the replay from the options, run it (``replay_log``) with a progress bar on a terminal."""
-    from ..cable.numerics import cable_numerics
     from ..records.log_replay import replay_log
 
     desc = replay_from_args(args)
@@ -133,10 +137,7 @@ def run(args) -> dict:
             bar.n = int(100 * f)
             bar.refresh()
     try:
-        with cable_numerics(args.lumping, args.integrator):
-            summary = replay_log(desc, progress=progress, warn=_warn).summary
-        summary.update(lumping=args.lumping, integrator=args.integrator)
-        return summary
+        return replay_log(desc, progress=progress, warn=_warn).summary  # numerics: given, the log's, or the defaults
     finally:
         if bar is not None:
             bar.close()

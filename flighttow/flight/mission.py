@@ -501,15 +501,17 @@ def _attach_nodes(record, load, with_cable: bool):
 
 
 def _run_settings(m: Mission, setup, cable, drogue, eq, comp) -> dict:
-    """The settings written into the telemetry (``records.settings``): the cable and drogue flown
-    and, for a calm start on the orbit, the equilibrium started from (its orbit centre, tow point
+    """The settings written into the telemetry (``records.settings``): the cable and drogue flown,
+    the cable numerics (lumping, integrator, the control step the cable was advanced by) and, for a
+    calm start on the orbit, the equilibrium started from (its orbit centre, tow point
     radius, signed rate and drogue altitude), so that a replay starts where the flight did."""
     from ..geodesy import LocalFrame
     from ..records.settings import cable_settings
 
     if not m.cable:
         return {}
-    out = cable_settings(cable, drogue)
+    out = cable_settings(cable, drogue, lumping=m.lumping, integrator=m.integrator,
+                         cable_step_s=float(setup.dt_s * setup.control_every))
     if m.start == "orbit" and comp is None and eq is not None and not m.windy:
         cmd = setup.orbit
         lat, lon, _ = LocalFrame(setup.lat0_deg, setup.lon0_deg, 0.0).to_geodetic(

@@ -22,6 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..outputs import check_outputs
+from ..cable.numerics import RUN_DEFAULTS, cable_numerics, check_integrator, check_lumping
 from ..specs import CableSpec, DrogueSpec, check_drogue_for_time_domain, check_range
 
 MAX_LOG_BYTES = 2 << 30
@@ -56,7 +57,10 @@ class LogReplay:
     ``cable``/``drogue``: specs; when None, ``cable_options`` (the cable options given, by
     argparse dest: length, diameter_mm, masses, material, drogue_mass, drogue_cda) over the
     settings flighttow wrote into the log (``records.settings``) over the paper's baseline.
-    ``ground_altitude_m``: the ground, m AMSL (None: the log's home altitude, else 0). Outputs: ``record`` (.npz),
+    ``ground_altitude_m``: the ground, m AMSL (None: the log's home altitude, else 0).
+    ``step_s``, ``lumping``, ``integrator``: None takes the flight's (``cable_step_s``, ``lumping``,
+    ``integrator`` in the log's settings: the implicit integrator reproduces a flight only at the
+    flight's own step), else 0.05 s and ``cable.numerics.RUN_DEFAULTS``. Outputs: ``record`` (.npz),
     ``rrd``, ``tlog``, ``mavlink`` URL, ``pace``, ``cable_rate_hz`` (cable shapes in the rrd).
     """
 
@@ -66,7 +70,7 @@ class LogReplay:
     mode: str | None = None
     view_only: bool = False
     start: str = "auto"
-    step_s: float = 0.05
+    step_s: float | None = None
     lever_arm_b_m: tuple | None = None
     smoothing_m: float = 0.0
     retime: bool = True
@@ -74,6 +78,8 @@ class LogReplay:
     drogue: DrogueSpec | None = None
     cable_options: dict | None = None
     ground_altitude_m: float | None = None
+    lumping: str | None = None
+    integrator: str | None = None
     record: str | None = None
     rrd: str | None = None
     tlog: str | None = None
@@ -82,7 +88,12 @@ class LogReplay:
     cable_rate_hz: float = 5.0
 
     def __post_init__(self):
-        object.__setattr__(self, "step_s", check_range("step", self.step_s, 1e-3, 1.0, unit="s"))
+        if self.step_s is not None:
+            object.__setattr__(self, "step_s", check_range("step", self.step_s, 1e-3, 1.0, unit="s"))
+        if self.lumping is not None:
+            check_lumping(self.lumping)
+        if self.integrator is not None:
+            check_integrator(self.integrator)
         object.__setattr__(self, "smoothing_m", check_range("smooth", self.smoothing_m, 0, 100, unit="m"))
         object.__setattr__(self, "cable_rate_hz", check_range("cable-rate", self.cable_rate_hz, 0, 1000, lo_open=True, unit="Hz"))
         check_range("pace", self.pace, 0, 1000, unit="x real time")
@@ -158,6 +169,32 @@ def _track_summary(r: LogReplay, geo, sel, local, lever, segments) -> dict:
     return out
 
 
+def _numerics(r: LogReplay, geo, out: dict) -> tuple[float, str, str]:
+    """(step, lumping, integrator) of the replay: given, else the flight's from the log's settings,
+    else 0.05 s and the run defaults; noted in ``out`` (``numerics_from_log``: those from the log)."""
+    s, used = geo.settings, []
+    step = r.step_s
+    if step is None:
+        step = s.get("cable_step_s")
+        if isinstance(step, (int, float)) and 1e-3 <= step <= 1.0:
+            used.append("step")
+        else:
+            step = 0.05
+    lumping, integrator = r.lumping, r.integrator
+    for name, value, check in (("lumping", lumping, check_lumping), ("integrator", integrator, check_integrator)):
+        if value is None:
+            logged = s.get(name)
+            value = check(logged) if logged is not None else RUN_DEFAULTS[name]
+            if logged is not None:
+                used.append(name)
+        if name == "lumping":
+            lumping = value
+        else:
+            integrator = value
+    out.update(step_s=float(step), lumping=lumping, integrator=integrator, numerics_from_log=used)
+    return float(step), lumping, integrator
+
+
 def _cable(r: LogReplay, geo, out: dict):
     """The cable and drogue replayed (see ``LogReplay``); notes them in the summary ``out``."""
     from .settings import cable_option_values, cable_settings, specs_from_values
@@ -228,7 +265,7 @@ def _fitted_circle(local) -> dict:
             "direction": 1 if turn >= 0 else -1, "fit_rms_m": rms, "source": "circle fitted to the logged track"}
 
 
-def _telemetry(r: LogReplay, tlog, geo, local, record, result, records: dict) -> None:
+def _telemetry(r: LogReplay, tlog, geo, local, record, result, records: dict, step_s: float) -> None:
     """The input log's messages over the window with the replay's cable channels (~10 Hz, on the
     vehicle's boot clock), to a tlog and/or live: the same packets to both."""
     from . import mavlink
@@ -236,7 +273,7 @@ def _telemetry(r: LogReplay, tlog, geo, local, record, result, records: dict) ->
     channels = {}
     t_unix = geo.t0_unix_s + record.t_s
     if result is not None:
-        every = max(1, int(round(0.1 / r.step_s)))
+        every = max(1, int(round(0.1 / step_s)))
         idx = np.arange(0, len(record.t_s), every)
         t_unix = t_unix[idx]
         d = result.drogue_enu_m[idx]
@@ -283,11 +320,13 @@ def replay_log(r: LogReplay, *, progress=None, warn=None) -> LogReplayResult:
     local = trk.local_track(sel, lever)
     out = _track_summary(r, geo, sel, local, lever, segments)
     result = None
+    step_s, lumping, integrator = _numerics(r, geo, out)
     if not r.view_only:
         cable, drogue = _cable(r, geo, out)
-        result = replay_cable(local, cable, drogue, step_s=r.step_s, start=r.start, node_rate_hz=max(r.cable_rate_hz, 1.0),
-                              smoothing_m=r.smoothing_m, drogue_altitude_m=None, progress=progress,
-                              orbit=_logged_orbit(r, geo, local, out))
+        with cable_numerics(lumping, integrator):
+            result = replay_cable(local, cable, drogue, step_s=step_s, start=r.start, node_rate_hz=max(r.cable_rate_hz, 1.0),
+                                  smoothing_m=r.smoothing_m, drogue_altitude_m=None, progress=progress,
+                                  orbit=_logged_orbit(r, geo, local, out))
         out.pop("null_values")
         out.update(result.summary())
         out.update(result.info)
@@ -312,6 +351,6 @@ def replay_log(r: LogReplay, *, progress=None, warn=None) -> LogReplayResult:
 
             records["rrd"] = rerun_log.write_flight_rrd(record, r.rrd, cable_rate_hz=r.cable_rate_hz)
         if r.tlog or r.mavlink:
-            _telemetry(r, tlog, geo, local, record, result, records)
+            _telemetry(r, tlog, geo, local, record, result, records, step_s)
     out["records"] = records
     return LogReplayResult(out, result, local, record)
