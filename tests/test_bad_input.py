@@ -63,7 +63,7 @@ def tlog(tmp_path_factory):
     d = tmp_path_factory.mktemp("bad_input")
     path = d / "a.tlog"
     assert main(["simulate", "--aircraft", "light", "--duration", "20", "--out", str(d / "sim"), "--tlog", str(path),
-                 "--masses", "20"]) == 0
+                 "--masses", "50"]) == 0  # 20 masses go slack under the centred lumping
     return path
 
 
