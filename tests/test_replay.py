@@ -54,7 +54,7 @@ def tow_run(tmp_path_factory):
     from flighttow.tow import simulate_tow
 
     res = simulate_tow(CableSpec(length_m=1000.0, n_masses=20), DrogueSpec(), 500.0, 0.12, 110.0,
-                       start="equilibrium", progress=False)
+                       start="equilibrium", progress=False, lumping="centred", integrator="implicit")  # = the CLI's
     rec = record_from_tow(res, lat0_deg=47.0, lon0_deg=8.0)
     path = tmp_path_factory.mktemp("rt") / "tow.tlog"
     mavlink.write_tlog(rec, path, rate_hz=10.0)
@@ -71,8 +71,7 @@ def test_round_trip_reproduces_drogue_path_and_tension(tow_run, tmp_path, capsys
     start = "equilibrium"
     res, path = tow_run
     rrd = tmp_path / "rt.rrd"
-    # the tow run used the library's numerics (paper lumping, explicit integrator): the replay too
-    out = run_json(capsys, path, *CABLE, "--start", start, "--rrd", rrd, "--lumping", "paper", "--integrator", "explicit")
+    out = run_json(capsys, path, *CABLE, "--start", start, "--rrd", rrd)
     assert out["orbiting"] and abs(out["towpoint_radius_m"] - 500.0) < 0.5
     assert out["samples"] == 1101 and abs(out["duration_s"] - 110.0) < 1e-3
     # replayed drogue from the rrd (world/drogue points), mapped into the tow run's frame

@@ -144,7 +144,7 @@ def run(args) -> dict:
     check_int("design-masses", args.design_masses, 4, 1000)
     check_int("max-evaluations", args.max_evaluations, 1, 100000)
     if args.wind_speed is not None:
-        return run_in_wind(args)
+        return {**run_in_wind(args), "lumping": "paper"}  # the design's cable: the paper lumping
 
     strength = None
     if args.strength_mpa is not None:
@@ -158,6 +158,7 @@ def run(args) -> dict:
     out["material"] = cable.material.name
     out["drogue_mass_kg"] = args.drogue_mass
     out["drogue_cda_m2"] = args.drogue_cda
+    out["lumping"] = "paper"  # the paper's lumping, so that Tables 2-3 do not move
     return _ground_warnings(out, args)
 
 
