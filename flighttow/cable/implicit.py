@@ -58,9 +58,8 @@ import math
 import numpy as np
 from numba import njit
 
-from ..errors import SimulationError
 from .aero import air_at, crossflow_cn, segment_force, skin_friction_cf
-from .integrate import _STATUS, _hermite, check_state, hermite_rates, towpoint_pull
+from .integrate import _Stepper, _hermite, check_state, hermite_rates, towpoint_pull
 from .numerics import check_integrator, default_integrator
 from .model import GROUND_FRICTION, GROUND_OMEGA_RAD_S, CableModel, air_relative_velocity, wind_at
 
@@ -561,7 +560,7 @@ def advance_implicit_kernel(pos, vel, dt, p0, v0, p1, v1, wind, z_ref, shear, z_
     return status
 
 
-class ImplicitCableIntegrator:
+class ImplicitCableIntegrator(_Stepper):
     """The cable behind a prescribed towpoint, one ROS2 step per caller step (module docstring).
 
     Same interface as ``integrate.CableIntegrator``: ``pos``, ``vel`` (n,3) ENU, ``t`` (s),
@@ -627,15 +626,7 @@ class ImplicitCableIntegrator:
             self.reduced_steps += 1  # split by the error estimate, not only by dt_max
         if status == 0 and self.check_slack and 2 * int(np.sum(self.tensions_n == 0.0)) > self.model.n >= 4:
             status = 4
-        if status:
-            raise SimulationError(f"cable integration stopped at t = {self.t:.3f} s: {_STATUS[status]}")
-        self.top_force_n = out
-        return out
-
-    @property
-    def drogue_enu_m(self) -> np.ndarray:
-        """Position of the drogue (node 0)."""
-        return self.pos[0].copy()
+        return self._finish(status, out)
 
     def report(self) -> dict:
         """JSON-ready step statistics."""

@@ -171,7 +171,24 @@ _STATUS = {
 }
 
 
-class CableIntegrator:
+class _Stepper:
+    """What both cable integrators share: the end of a step and the drogue's position."""
+
+    def _finish(self, status: int, out: np.ndarray) -> np.ndarray:
+        """Raise ``SimulationError`` for a failed step (``status`` of ``_STATUS``), else keep and
+        return the tow-point force ``out``."""
+        if status:
+            raise SimulationError(f"cable integration stopped at t = {self.t:.3f} s: {_STATUS[status]}")
+        self.top_force_n = out
+        return out
+
+    @property
+    def drogue_enu_m(self) -> np.ndarray:
+        """Position of the drogue (node 0)."""
+        return self.pos[0].copy()
+
+
+class CableIntegrator(_Stepper):
     """The cable behind a prescribed towpoint, advanced in caller-sized steps (see module doc).
 
     Attributes: ``pos``, ``vel`` (n,3) ENU, ``t`` (s), ``tensions_n`` (n,), ``top_force_n``
@@ -225,15 +242,7 @@ class CableIntegrator:
         self.t += dt
         if status == 4 and not self.check_slack:
             status = 0
-        if status:
-            raise SimulationError(f"cable integration stopped at t = {self.t:.3f} s: {_STATUS[status]}")
-        self.top_force_n = out
-        return out
-
-    @property
-    def drogue_enu_m(self) -> np.ndarray:
-        """Position of the drogue (node 0)."""
-        return self.pos[0].copy()
+        return self._finish(status, out)
 
     def report(self) -> dict:
         """JSON-ready step statistics (the implicit integrator's keys)."""
