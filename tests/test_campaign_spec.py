@@ -145,7 +145,8 @@ def test_report_remakes_the_envelope_from_the_results_alone(tmp_path, capsys):
     assert {f["message"] for f in res["failures"]} == {"simulation stopped: stall at 12 s", "bank"}
     assert Path(res["files"][0]).is_file()
     stored = {r["run_id"]: r for r in store.read()}
-    assert stored["r000000000000001"]["result"] == {"steady": {"x": None}}  # no NaN/inf in the JSON
+    assert stored["r000000000000001"]["result"] == {"steady": {"x": None},  # no NaN/inf in the JSON, as simulate
+                                                    "null_values": {"steady.x": "not a finite number (inf)"}}
     assert stored["r000000000000004"]["altitude_dev_max_m"] is None
 
 

@@ -11,7 +11,8 @@ Rows: ``run_id``, ``status`` ("ok", "refused" or "failed"), ``message`` (the ref
 reason), ``stop_time_s`` (simulated time at which a failed flight stopped), ``wall_s``, ``cpu_s``, ``worker``
 (host:pid that ran it), the
 envelope metrics (``METRICS``), ``params_json`` (the run's options) and ``result_json`` (the
-JSON ``flighttow simulate --json`` prints for it, without NaN: non-finite numbers are null).
+JSON ``flighttow simulate --json`` prints for it, by the same ``cli.dumps``: non-finite numbers
+are null and listed under ``null_values``).
 
 Tested in tests/test_campaign.py (resume, exactly once after a lost worker).
 """
@@ -93,11 +94,13 @@ class ResultStore:
 
     def write(self, row: dict) -> Path:
         """Store one run's row atomically (temporary file, then rename); returns its path."""
+        from ..cli import dumps  # simulate --json's own strict JSON (non-finite -> null, listed in null_values)
+
         self.folder.mkdir(parents=True, exist_ok=True)
         params = row["params"]
         values = {k: row.get(k) for k, _ in ROW_SCHEMA}
         values["params_json"] = json.dumps(params, sort_keys=True)
-        values["result_json"] = None if row.get("result") is None else json.dumps(finite(row["result"]), allow_nan=False)
+        values["result_json"] = None if row.get("result") is None else dumps(row["result"])
         for k, _ in METRICS:
             v = values[k]
             values[k] = None if v is None or not math.isfinite(v) else float(v)
