@@ -30,12 +30,14 @@ BASES = {
     "equilibrium": ["--radius", "213.78", "--omega", "0.246", "--masses", "20"],
     "tow": ["--radius", "213.78", "--omega", "0.246", "--duration", "2", "--masses", "20"],
     "trim": ["--aircraft", "light", "--radius", "214.5", "--omega", "0.2455", "--masses", "20"],
-    "optimize": ["--aircraft", "light", "--masses", "20", "--no-stability"],
+    "optimize": ["--aircraft", "light", "--masses", "20", "--no-stability", "--freedom", "circle", "--design-masses", "8",
+                 "--max-evaluations", "2"],
     "paper": ["--cases", "baseline", "--aircraft", "light", "--no-sweeps", "--no-stability", "--workers", "1"],
     "simulate": ["--aircraft", "light", "--radius", "214.5", "--omega", "0.2455", "--altitude", "2900", "--duration", "2",
                  "--no-cable", "--masses", "20"],
     "replay": ["--masses", "20", "--to", "5"],
     "campaign": [str(Path(__file__).resolve().parents[1] / "examples" / "campaign_smoke.toml")],
+    "identify": ["--aircraft", "light"],
 }
 def _numeric_options():
     parser = build_parser()

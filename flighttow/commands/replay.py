@@ -23,14 +23,25 @@ one step) and ``slack_time_s`` (time with more than half of them slack), ``warni
 window, for logs written by flighttow), ``records`` (files written), ``wall_s``, ``dt_s``,
 ``start`` (the start used: hanging or equilibrium), ``start_requested`` (``--start``),
 ``start_note`` (why ``auto`` chose hanging) and, from an equilibrium start, ``start_orbit_radius_m``,
-``start_omega_rad_s``, ``start_equilibrium_drogue_radius_m``, ``start_equilibrium_top_tension_n``.
+``start_omega_rad_s``, ``start_equilibrium_drogue_radius_m``, ``start_equilibrium_top_tension_n``;
+``start_orbit_source`` when the start came from the log's settings; ``cable`` (the cable and drogue
+replayed, ``from_log``: the options taken from the log's settings); ``ground_altitude_m``,
+``ground_source``, ``drogue_min_altitude_m``, ``drogue_below_ground_s``, ``cable_min_altitude_m``
+(``flighttow.ground``: the warnings name a drogue or cable more than 1 m below the ground, a cable
+slack for over 10 % of the window, a peak tension over half the breaking tension).
+
+Cable options not given take the values flighttow's ``simulate --tlog`` wrote into the log
+(STATUSTEXT ``ft:KEY=VALUE``, ``flighttow.records.settings``), else the paper's baseline; with
+none given, the equilibrium start is the one the flight started from. The ground is
+``--ground-altitude``, else the log's home altitude (HOME_POSITION, else GLOBAL_POSITION_INT
+alt - relative_alt), else sea level; it is used for the warnings (no ground contact).
 """
 
 from __future__ import annotations
 
 import sys
 
-from .common import add_cable_options, add_command, cable_from_args, drogue_from_args, format_table
+from .common import add_cable_options, add_command, add_numerics_options, format_table
 
 
 def register(sub):
@@ -62,14 +73,28 @@ def register(sub):
     o.add_argument("--record", metavar="FILE.npz", default=None,
                    help="write the replay's time histories as a FlightRecord (.npz, as simulate's flight.npz)")
     o.add_argument("--tlog", metavar="FILE", default=None,
-                   help="write the input log's messages with the replay's cable channels added")
+                   help="write the input log's messages over the window with the replay's cable channels added")
     o.add_argument("--mavlink", metavar="URL", default=None,
                    help="stream the same messages as --tlog live, e.g. udpout:127.0.0.1:14550")
     o.add_argument("--pace", type=float, default=1.0, metavar="F",
                    help="--mavlink speed: 1 real time, 2 twice as fast, 0 as fast as possible")
     o.add_argument("--cable-rate", type=float, default=5.0, metavar="HZ", help="cable shapes per second in the rrd")
-    add_cable_options(p)
+    _cable_options_from_log(p)
+    add_numerics_options(p, lumping_default="centred", integrator_default="implicit")
     return p
+
+
+def _cable_options_from_log(p) -> None:
+    """The cable options, unset by default: not given, they come from the log (``records.settings``)."""
+    from ..records.settings import CABLE_OPTIONS
+
+    g = add_cable_options(p)
+    g.description = ("options not given take the values flighttow wrote into the log (simulate --tlog), "
+                     "else the paper's baseline: 3000 m, 1 mm, 200 masses, spectra, 10 kg, 2 m^2")
+    p.set_defaults(**{dest: None for dest in CABLE_OPTIONS})
+    g.add_argument("--ground-altitude", type=float, default=None, metavar="M",
+                   help="ground altitude above sea level, m, for the below-ground warnings "
+                        "(default: the log's home altitude, else 0)")
 
 
 def _warn(msg: str) -> None:
@@ -80,19 +105,20 @@ def replay_from_args(args):
     """The ``flighttow.records.log_replay.LogReplay`` the options describe (validated there)."""
     from ..records.log_replay import LogReplay
 
-    cable = drogue = None
-    if not args.view_only:
-        cable, drogue = cable_from_args(args), drogue_from_args(args)
+    from ..records.settings import CABLE_OPTIONS
+
+    given = {d: getattr(args, d) for d in CABLE_OPTIONS if getattr(args, d, None) is not None}
     return LogReplay(
         log=args.log, t_from_s=args.t_from, t_to_s=args.t_to, mode=args.mode, view_only=args.view_only,
         start=args.start, step_s=args.step, lever_arm_b_m=args.lever_arm, smoothing_m=args.smooth,
-        retime=not args.no_retime, cable=cable, drogue=drogue, record=args.record, rrd=args.rrd, tlog=args.tlog,
+        retime=not args.no_retime, cable_options=given, ground_altitude_m=args.ground_altitude, record=args.record, rrd=args.rrd, tlog=args.tlog,
         mavlink=args.mavlink, pace=args.pace, cable_rate_hz=args.cable_rate,
     )
 
 
 def run(args) -> dict:
     """Build the replay from the options, run it (``replay_log``) with a progress bar on a terminal."""
+    from ..cable.numerics import cable_numerics
     from ..records.log_replay import replay_log
 
     desc = replay_from_args(args)
@@ -107,7 +133,10 @@ def run(args) -> dict:
             bar.n = int(100 * f)
             bar.refresh()
     try:
-        return replay_log(desc, progress=progress, warn=_warn).summary
+        with cable_numerics(args.lumping, args.integrator):
+            summary = replay_log(desc, progress=progress, warn=_warn).summary
+        summary.update(lumping=args.lumping, integrator=args.integrator)
+        return summary
     finally:
         if bar is not None:
             bar.close()
@@ -125,6 +154,11 @@ def table(res: dict) -> str:
                          + ("" if res["orbiting"] else " (bounding box: track not orbiting)")),
         ("modes", ", ".join(f"{m['mode']} {m['from_s']:.0f}-{m['to_s']:.0f} s" for m in res["modes"]) or "-"),
     ]
+    if "cable" in res:
+        c = res["cable"]
+        rows.append(("cable flown", f"{c['length_m']:g} m x {1e3 * c['diameter_m']:.4g} mm {c['material']}, "
+                                    f"{c['masses']} masses; drogue {c['drogue_mass_kg']:g} kg, CdA {c['drogue_cda_m2']:g} m^2"
+                                    + (f" (from the log: {', '.join(c['from_log'])})" if c["from_log"] else "")))
     if "mean_tension_n" in res:
         rows += [
             ("drogue radius (mean), m", res["drogue_radius_m"]),
@@ -132,8 +166,10 @@ def table(res: dict) -> str:
             ("towpoint radius (mean), m", res["towpoint_radius_m"]),
             ("tension mean / max, N", f"{res['mean_tension_n']:.6g} / {res['max_tension_n']:.6g}"),
             ("drogue below towpoint (min), m", res["drogue_below_towpoint_min_m"]),
+            ("ground altitude, m", f"{res['ground_altitude_m']:.6g} ({res['ground_source']})"),
             ("wall time, s", res["wall_s"]),
         ]
+        rows.append(("lumping, integrator", f"{res['lumping']}, {res['integrator']}"))
     for kind, info in res.get("records", {}).items():
         rows.append((f"wrote {kind}", info["path"]))
     for w in res.get("warnings", []):

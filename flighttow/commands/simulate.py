@@ -18,10 +18,21 @@ altitude_m, airspeed_m_s, diameter_mm, drogue_altitude_m, limit_margin, source},
 airspeed_m_s, bank_deg (wind-axis bank mu of the lift vector), roll_deg (Euler roll), alpha_deg,
 beta_deg, thrust_n, power_w, tow_tension_n, drogue_radius_m, drogue_altitude_m (null without the
 cable); deviations (largest after the first two orbits); files (record .npz, plots); records
-(what --rrd/--tlog/--mavlink wrote, flighttow.records.write_records); settling {settled,
+(what --rrd/--tlog/--mavlink wrote: the tlog and the MAVLink stream as the flight runs, the rrd
+after it; ``mavlink`` says ``sent``, as UDP confirms no delivery); ground (ground_altitude_m 0,
+drogue_min_altitude_m, drogue_below_ground_s, cable_min_altitude_m), cable_flown (the settings
+written into the tlog: length_m, diameter_m, masses, material, drogue_mass_kg, drogue_cda_m2 and,
+for a calm orbit start, the start equilibrium; null without the cable) and warnings (the drogue or
+the cable more than 1 m below the ground, flighttow.ground); settling {settled,
 orbits_in_window, changes (last minus first whole orbit's mean of each quantity), reasons,
 suggested_duration_s}: a window that has not settled is flagged in the table with the run
 length that would settle it (flighttow.flight.steady.settling).
+
+Records as the flight runs: the tlog and the MAVLink stream as it goes; ``flight_partial.npz``
+(the record so far) and the rrd of it every 30 s of wall time (FLIGHTTOW_CHECKPOINT_S).
+Interruption (Ctrl-C, SIGTERM, SIGHUP): the flight stops, both are written once more, the tlog
+is closed, one line on stderr says what was kept, exit status 130, 143 or 129. The tlog carries the cable, drogue and start equilibrium flown as
+STATUSTEXT ``ft:KEY=VALUE`` messages (flighttow.records.settings), which ``replay`` uses.
 
 Straight start (``--start straight [--transition-after S]``, calm air, no kick): the aircraft
 starts in straight, level flight at the orbit's altitude and airspeed on a line (a 100 km
@@ -51,7 +62,7 @@ left to the transient).
 
 from __future__ import annotations
 
-from .common import add_cable_options, add_command, format_table
+from .common import AIRCRAFT_HELP, add_aircraft_source_options, add_cable_options, add_command, add_numerics_options, format_table
 
 
 def mission_from_args(args):
@@ -70,7 +81,9 @@ def mission_from_args(args):
         drogue_gps_delay_s=args.drogue_gps_delay, drogue_gps_seed=args.drogue_gps_seed, keeper_gain=args.keeper_gain,
         length_m=args.length, diameter_mm=args.diameter_mm, masses=args.masses, material=args.material,
         drogue_mass_kg=args.drogue_mass, drogue_cda_m2=args.drogue_cda, drogue_altitude_m=args.drogue_altitude,
-        out_dir=args.out, records=RecordOptions.from_args(args),
+        out_dir=args.out, records=RecordOptions.from_args(args), lumping=args.lumping, integrator=args.integrator,
+        identify_altitude_m=args.identify_altitude,
+        towpoint_b_m=None if args.towpoint_b_m is None else tuple(args.towpoint_b_m),
     )
 
 
@@ -179,6 +192,13 @@ def _station_lines(res: dict) -> list[str]:
     return lines
 
 
+def _cable_row(res: dict) -> list:
+    """The cable and drogue flown (what the tlog's settings carry), as a table row."""
+    c = res.get("cable_flown")
+    if not c:
+        return []
+    return [("cable flown", f"{c['length_m']:g} m x {1e3 * c['diameter_m']:.4g} mm {c['material']}, {c['masses']} masses; "
+                            f"drogue {c['drogue_mass_kg']:g} kg, CdA {c['drogue_cda_m2']:g} m^2")]
 def _settling_lines(res: dict) -> list[str]:
     """The warning that the window had not settled, with the run length that would."""
     st = res.get("settling")
@@ -193,6 +213,7 @@ def _settling_lines(res: dict) -> list[str]:
 def table(res: dict) -> str:
     """Readable validation table: flown vs predicted."""
     c = res["commanded"]
+    foreign = res.get("aircraft_model", {}).get("parameters_from", "preset") != "preset"
     head = format_table(
         [
             ("aircraft", res["aircraft"]),
@@ -200,10 +221,12 @@ def table(res: dict) -> str:
             ("commanded omega, rad/s", c["omega_rad_s"]),
             ("commanded altitude, m", c["altitude_m"]),
             ("commanded airspeed, m/s", c["airspeed_m_s"]),
-            ("orbit source", c["source"]),
+            ("orbit source", c["source"] + ("" if not foreign else f"; aircraft parameters {res['aircraft_model']['parameters_from']}")),
+            *_cable_row(res),
             ("simulated, s", res["duration_s"]),
             ("wall, s", res["wall_s"]),
             ("real-time factor", res["realtime_factor"]),
+            ("lumping, integrator", f"{res['lumping']}, {res['integrator']}"),
         ],
         "flighttow simulate" + ("" if res["cable"] else " (no cable)"),
     )
@@ -211,7 +234,11 @@ def table(res: dict) -> str:
              "turn trim with the cable's pull and cable equilibrium at the flown orbit" if res["cable"]
              else "point-mass coordinated turn at the flown orbit")
     lines = [head, f"steady state, mean over the last whole orbits from {res['steady_from_s']:.0f} s (flown vs {basis}):"]
-    lines.append(f"  {'quantity':<18} {'flown':>14} {'predicted':>14} {'difference':>12}")
+    # where the predictions' parameters came from: a column for identified or described aircraft (a
+    # preset's table stays as it was, tests/cli_golden.py; its JSON says "preset" in predictions_from)
+    foreign = res.get("aircraft_model", {}).get("parameters_from", "preset") != "preset"
+    src = res.get("predictions_from", {}) if foreign else {}
+    lines.append(f"  {'quantity':<18} {'flown':>14} {'predicted':>14} {'difference':>12}" + ("  parameters from" if foreign else ""))
     for k, v in res["steady"].items():
         f = "-" if v["flown"] is None else f"{v['flown']:.6g}"
         p = "-" if v["predicted"] is None else f"{v['predicted']:.6g}"
@@ -219,7 +246,7 @@ def table(res: dict) -> str:
         if v["flown"] is not None and v["predicted"] is not None:
             dv = v["flown"] - v["predicted"]
             diff = f"{dv:+.3g}" if k.endswith("_deg") or k.endswith("altitude_m") or v["predicted"] == 0 else f"{100 * dv / v['predicted']:+.2f} %"
-        lines.append(f"  {k:<18} {f:>14} {p:>14} {diff:>12}")
+        lines.append(f"  {k:<18} {f:>14} {p:>14} {diff:>12}" + (f"  {src.get(k, '-')}" if foreign else ""))
     lines += _wind_lines(res) + _drogue_lines(res) + _station_lines(res) + _kick_lines(res) + _start_lines(res)
     lines += _settling_lines(res)
     d = res["deviations"]
@@ -230,6 +257,7 @@ def table(res: dict) -> str:
         where = info.get("path") or info.get("url")
         if where:
             lines.append(f"  {kind}: {where}")
+    lines += [f"  warning: {w}" for w in res.get("warnings", [])]
     return "\n".join(lines)
 
 
@@ -244,7 +272,8 @@ def register(sub):
         "aircraft limit. Writes flight.npz (time histories, decimated cable nodes) and plots into --out.",
         run, table,
     )
-    p.add_argument("--aircraft", required=True, metavar="NAME", help="aircraft preset: orion, light, fighter")
+    p.add_argument("--aircraft", required=True, metavar="NAME", help=AIRCRAFT_HELP + " (foreign models: single-engine)")
+    add_aircraft_source_options(p)
     p.add_argument("--duration", type=float, default=600.0, metavar="S", help="simulated time, s, in [1, 36000]")
     p.add_argument("--dt", type=float, default=1.0 / 120.0, metavar="S", help="JSBSim time step, s, in [0.001, 0.05]")
     p.add_argument("--no-cable", action="store_true", help="fly without the cable")
@@ -288,6 +317,7 @@ def register(sub):
     k.add_argument("--keeper-gain", type=float, default=0.3, metavar="K",
                    help="outer-loop gain in [0, 1]: fraction of the orbit's mean drogue error removed per orbit (0 holds the designed path)")
     add_cable_options(p, diameter_default=None)
+    add_numerics_options(p, lumping_default="centred", integrator_default="implicit")
     from ..records import add_record_options
 
     add_record_options(p)

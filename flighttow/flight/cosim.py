@@ -177,7 +177,7 @@ def start_on_orbit(fdm, ac: AircraftSpec, orbit: OrbitCommand, tow_force_enu_n=(
     tt = trim_turn(ac, r, v / r, h, (-fx, -d * fy, -fz))
     fr = airframe(ac.name)
     t_av = ac.power_max_w / max(v, fr.v_floor_m_s) if ac.power_limited else ac.thrust_max_n
-    throttle = math.sqrt(min(max(tt.thrust_n / t_av, 0.0), 1.0))
+    throttle = fr.throttle_for(tt.thrust_n / t_av)
     pos = (orbit.centre_enu_m[0] + r, orbit.centre_enu_m[1], h)
     vel = (0.0, d * v, 0.0)
     if wind_enu_m_s is not None:
@@ -223,7 +223,7 @@ def start_straight(fdm, ac: AircraftSpec, lead: OrbitCommand, theta0_rad: float,
     tt = trim_turn(ac, rb, v / rb, h, (-float(f @ er), -float(f @ et), -float(f[2])))
     fr = airframe(ac.name)
     t_av = ac.power_max_w / max(v, fr.v_floor_m_s) if ac.power_limited else ac.thrust_max_n
-    throttle = math.sqrt(min(max(tt.thrust_n / t_av, 0.0), 1.0))
+    throttle = fr.throttle_for(tt.thrust_n / t_av)
     pos = (lead.centre_enu_m[0] + rb * er[0], lead.centre_enu_m[1] + rb * er[1], h)
     fdm.set_initial_state(pos, tuple(v * et), bank_wind_rad=-d * tt.bank_rad, alpha_rad=tt.alpha_rad,
                           turn_rate_rad_s=d * v / rb, throttle=throttle)
@@ -249,8 +249,12 @@ def fly(setup: FlightSetup, load: TowLoad | None = None, *, autopilot: OrbitAuto
     the autopilot's (used for step responses). ``progress``: show a tqdm bar (default: when
     stderr is a terminal). ``fdm``: an existing ``JSBSimAircraft`` (otherwise one is made).
     ``monitor``: optional callable ``(fdm, state, applied_force_enu_n)`` after every JSBSim
-    control step, with the force that was applied during it (tests).
-    Raises ``SimulationError`` (with ``.partial``) when the flight leaves its envelope.
+    control step, with the force that was applied during it (tests); a monitor with a ``start``
+    method gets the initial state through it first (``records.FlightTelemetry``); one with
+    ``checkpoint_due()`` and ``checkpoint(record)`` gets the record so far whenever it is due.
+    Raises ``SimulationError`` (with ``.partial``) when the flight leaves its envelope; an
+    interruption (KeyboardInterrupt, ``errors.Interrupted``) propagates with ``.partial`` set to
+    what was recorded up to it.
     """
     from .jsbsim_fdm import JSBSimAircraft
 
@@ -316,73 +320,86 @@ def fly(setup: FlightSetup, load: TowLoad | None = None, *, autopilot: OrbitAuto
         record = _record(setup, frame, ap, rec, i_rec, fdm)
         raise SimulationError(f"{msg} at t = {st.t_s:.2f} s ({i_rec} samples recorded)", partial=record)
 
+    if monitor is not None and hasattr(monitor, "start"):
+        monitor.start(fdm, st, force)  # a recording monitor also sees the state at t = 0
+    due = getattr(monitor, "checkpoint_due", None)  # a monitor that keeps the record so far on disk
     last_force = None
-    for k in range(n_steps + 1):
-        t = k * dtc
-        if schedule is not None:
-            new = schedule(t)
-            if new is not None:
-                ap.set_command(new)
-        if windy:
-            wind = setup.wind_at_m_s(st.pos_enu_m[2])
-            u = ap.update(st, dtc, force, wind)
-        else:
-            u = ap.update(st, dtc, force)
-        if k % every == 0:
-            i = i_rec
-            rec["t_s"][i] = st.t_s
-            rec["pos_enu_m"][i] = st.pos_enu_m
-            rec["vel_enu_m_s"][i] = st.vel_enu_m_s
-            rec["euler_rad"][i] = st.euler_rad
-            rec["rates_b_rad_s"][i] = st.rates_b_rad_s
-            rec["alpha_rad"][i] = st.alpha_rad
-            rec["beta_rad"][i] = st.beta_rad
-            rec["airspeed_m_s"][i] = st.airspeed_m_s
-            rec["bank_wind_rad"][i] = st.bank_wind_rad
-            rec["throttle"][i] = u.throttle
-            rec["elevator"][i] = u.elevator
-            rec["aileron"][i] = u.aileron
-            rec["rudder"][i] = u.rudder
-            rec["thrust_n"][i] = st.thrust_n
-            rec["tow_force_enu_n"][i] = force
-            rec["towpoint_enu_m"][i] = p0
-            if has_drogue:
-                rec["drogue_enu_m"][i] = load.drogue_enu_m
-            i_rec += 1
-        if k == n_steps:
-            break
-        fdm.set_controls(u.elevator, u.aileron, u.rudder, u.throttle)
-        key = (float(force[0]), float(force[1]), float(force[2]))
-        if key != last_force:  # a constant force is written once (it is kept in the LOCAL frame)
-            fdm.set_tow_force_enu(force)
-            last_force = key
-        if windy:
-            fdm.set_wind_enu(wind)
-        fdm.step(sub)
-        st = fdm.state()
-        if monitor is not None:
-            monitor(fdm, st, force)
-        pe = st.pos_enu_m
-        if not math.isfinite(st.airspeed_m_s + pe[0] + pe[1] + pe[2] + st.bank_wind_rad):
-            fail("non-finite aircraft state")
-        if st.altitude_m < setup.min_altitude_m:
-            fail(f"altitude {st.altitude_m:.1f} m below {setup.min_altitude_m:g} m (ground)")
-        if st.airspeed_m_s < 0.7 * ap.cmd.airspeed_m_s:
-            fail(f"airspeed {st.airspeed_m_s:.1f} m/s below 70 % of the commanded {ap.cmd.airspeed_m_s:.1f} m/s")
-        stall_time = stall_time + dtc if st.alpha_rad > a_stall else 0.0
-        if stall_time > 1.0:
-            fail(f"stalled (alpha {math.degrees(st.alpha_rad):.1f} deg beyond the stall peak for 1 s)")
-        p1, v1 = towpoint_state(st, lever)
-        try:
-            force = load.step(t, dtc, p0, v0, p1, v1)
-        except SimulationError as exc:
-            fail(f"cable: {exc}")
-        if not math.isfinite(force[0] + force[1] + force[2]):
-            fail("non-finite tow force")
-        p0, v0 = p1, v1
-        if bar is not None and int(t) > last_bar:
-            bar.update(int(t) - last_bar)
-            last_bar = int(t)
+    try:
+        for k in range(n_steps + 1):
+            t = k * dtc
+            if schedule is not None:
+                new = schedule(t)
+                if new is not None:
+                    ap.set_command(new)
+            if windy:
+                wind = setup.wind_at_m_s(st.pos_enu_m[2])
+                u = ap.update(st, dtc, force, wind)
+            else:
+                u = ap.update(st, dtc, force)
+            if k % every == 0:
+                i = i_rec
+                rec["t_s"][i] = st.t_s
+                rec["pos_enu_m"][i] = st.pos_enu_m
+                rec["vel_enu_m_s"][i] = st.vel_enu_m_s
+                rec["euler_rad"][i] = st.euler_rad
+                rec["rates_b_rad_s"][i] = st.rates_b_rad_s
+                rec["alpha_rad"][i] = st.alpha_rad
+                rec["beta_rad"][i] = st.beta_rad
+                rec["airspeed_m_s"][i] = st.airspeed_m_s
+                rec["bank_wind_rad"][i] = st.bank_wind_rad
+                rec["throttle"][i] = u.throttle
+                rec["elevator"][i] = u.elevator
+                rec["aileron"][i] = u.aileron
+                rec["rudder"][i] = u.rudder
+                rec["thrust_n"][i] = st.thrust_n
+                rec["tow_force_enu_n"][i] = force
+                rec["towpoint_enu_m"][i] = p0
+                if has_drogue:
+                    rec["drogue_enu_m"][i] = load.drogue_enu_m
+                i_rec += 1
+            if k == n_steps:
+                break
+            fdm.set_controls(u.elevator, u.aileron, u.rudder, u.throttle)
+            key = (float(force[0]), float(force[1]), float(force[2]))
+            if key != last_force:  # a constant force is written once (it is kept in the LOCAL frame)
+                fdm.set_tow_force_enu(force)
+                last_force = key
+            if windy:
+                fdm.set_wind_enu(wind)
+            fdm.step(sub)
+            st = fdm.state()
+            if monitor is not None:
+                monitor(fdm, st, force)
+                if due is not None and due():
+                    monitor.checkpoint(_record(setup, frame, ap, rec, i_rec, fdm))
+            pe = st.pos_enu_m
+            if not math.isfinite(st.airspeed_m_s + pe[0] + pe[1] + pe[2] + st.bank_wind_rad):
+                fail("non-finite aircraft state")
+            if st.altitude_m < setup.min_altitude_m:
+                fail(f"altitude {st.altitude_m:.1f} m below {setup.min_altitude_m:g} m (ground)")
+            if st.airspeed_m_s < 0.7 * ap.cmd.airspeed_m_s:
+                fail(f"airspeed {st.airspeed_m_s:.1f} m/s below 70 % of the commanded {ap.cmd.airspeed_m_s:.1f} m/s")
+            stall_time = stall_time + dtc if st.alpha_rad > a_stall else 0.0
+            if stall_time > 1.0:
+                fail(f"stalled (alpha {math.degrees(st.alpha_rad):.1f} deg beyond the stall peak for 1 s)")
+            p1, v1 = towpoint_state(st, lever)
+            try:
+                force = load.step(t, dtc, p0, v0, p1, v1)
+            except SimulationError as exc:
+                fail(f"cable: {exc}")
+            if not math.isfinite(force[0] + force[1] + force[2]):
+                fail("non-finite tow force")
+            p0, v0 = p1, v1
+            if bar is not None and int(t) > last_bar:
+                bar.update(int(t) - last_bar)
+                last_bar = int(t)
+    except KeyboardInterrupt as exc:  # SIGINT, or SIGTERM/SIGHUP raised by the CLI
+        if bar is not None:
+            bar.close()
+        exc.partial = _record(setup, frame, ap, rec, i_rec, fdm)
+        exc.partial.meta["interrupted_at_s"] = float(st.t_s)
+        raise
+
     if bar is not None:
         bar.close()
     record = _record(setup, frame, ap, rec, i_rec, fdm)
@@ -422,7 +439,7 @@ def steady_values(record: FlightRecord, t_from_s: float | None = None) -> dict:
         t_from_s = 2.0 * 2.0 * math.pi / c["omega_rad_s"]
     sel = record.t_s >= t_from_s
     if not np.any(sel):
-        raise ValueError(f"t_from = {t_from_s!r} s is out of range: valid range is [0, {record.t_s[-1]:g}] s")
+        raise ValueError(f"t_from = {float(t_from_s)!r} s is out of range: valid range is [0, {record.t_s[-1]:g}] s")
     p = record.pos_enu_m[sel]
     v = record.vel_enu_m_s[sel]
     r = np.hypot(p[:, 0] - c["centre_enu_m"][0], p[:, 1] - c["centre_enu_m"][1])

@@ -1,7 +1,8 @@
 """The JSBSim bridge: the only module of flighttow that imports jsbsim or knows feet, lbf, slugs.
 
-Models are loaded from the project's JSBSim root ``aircraft/`` (``aircraft/<name>/<name>.xml``,
-engines in ``aircraft/engine/``; see scripts/gen_aircraft.py). Everything crossing this
+Models are loaded from the project's JSBSim root ``aircraft/`` the way stock JSBSim loads them
+(``aircraft/<name>/<name>.xml``, engines in ``aircraft/<name>/Engines/``; see
+flighttow/flight/aircraft_gen.py). Everything crossing this
 module's interface is SI, angles in radians, vectors in the local ENU frame of a
 ``flighttow.geodesy.LocalFrame`` (origin on the ground below the orbit centre) or in body axes
 (x forward, y right, z down, suffix ``_b``).
@@ -47,8 +48,12 @@ state to the initial conditions).
 
 from __future__ import annotations
 
+import contextlib
+import ctypes
+import io
 import math
 import os
+import sys
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -58,7 +63,7 @@ import numpy as np  # noqa: E402
 
 from ..geodesy import LocalFrame, enu_rotation
 from ..units import FT, G0, LBF
-from .airframes import airframe
+from .airframes import airframe, model_place
 
 ROOT_DIR = Path(__file__).resolve().parents[2]
 """The JSBSim root of the project (the repo); models live in ROOT_DIR / 'aircraft'."""
@@ -158,12 +163,10 @@ class JSBSimAircraft:
         self.airframe = airframe(name)
         self.frame = frame
         self.dt_s = float(dt_s)
-        root = Path(root)
+        root, adir = model_place(name) or (Path(root), Path(root) / "aircraft")
         fdm = jsbsim.FGFDMExec(str(root))
         fdm.set_debug_level(0)
-        ok = fdm.load_model_with_paths(
-            name, str(root / "aircraft"), str(root / "aircraft" / "engine"), str(root / "aircraft" / "systems")
-        )
+        ok = fdm.load_model_with_paths(name, str(adir), str(root / "engine"), str(root / "systems"))
         if not ok:
             raise RuntimeError(f"JSBSim could not load aircraft/{name}/{name}.xml")
         fdm.set_dt(self.dt_s)
@@ -225,6 +228,10 @@ class JSBSimAircraft:
         f.run_ic()
         f["propulsion/set-running"] = -1
         f["fcs/throttle-cmd-norm"] = float(throttle)
+        mixture = getattr(self.airframe, "mixture", None)
+        if mixture is not None:  # an identified model: its best mixture, constant-speed propellers at fine pitch
+            f["fcs/mixture-cmd-norm"] = float(mixture)
+            f["fcs/advance-cmd-norm"] = 1.0
         self.set_tow_force_enu((0.0, 0.0, 0.0))
         self.set_tow_force_body((0.0, 0.0, 0.0))
         if wind_enu_m_s is not None:
@@ -412,3 +419,206 @@ class JSBSimAircraft:
     def property(self, name: str) -> float:
         """Raw JSBSim property (units as JSBSim names them; for tests and diagnostics only)."""
         return self.fdm[name]
+
+
+# ---------------------------------------------------------------------------------- any model
+def default_root() -> Path:
+    """JSBSim's own root folder (the package's ``aircraft/``, ``engine/``, ``systems/``)."""
+    return Path(jsbsim.get_default_root_dir())
+
+
+@contextlib.contextmanager
+def quiet_stdout():
+    """Silence stdout meanwhile: JSBSim's trim prints "Sorry, ... trimmable" whatever the debug level,
+    which would corrupt ``--json`` output. The jsbsim module sends C++'s cout to Python's
+    ``sys.stdout``, so that is swapped for a discarded buffer; file descriptor 1 also goes to
+    /dev/null (C stdio emptied before it comes back) for anything written below Python."""
+    sys.stdout.flush()
+    libc = ctypes.CDLL(None)
+    libc.fflush(None)
+    saved = os.dup(1)
+    null = os.open(os.devnull, os.O_WRONLY)
+    try:
+        with contextlib.redirect_stdout(io.StringIO()):
+            os.dup2(null, 1)
+            yield
+            sys.stdout.flush()
+    finally:
+        libc.fflush(None)
+        os.dup2(saved, 1)
+        os.close(saved)
+        os.close(null)
+
+
+_FREEZE = ("simulation/integrator/rate/rotational", "simulation/integrator/rate/translational",
+           "simulation/integrator/position/rotational", "simulation/integrator/position/translational")
+"""JSBSim's integrator selectors; 0 (eNone) holds the rigid body while the engines keep running."""
+
+
+class JSBSimProbe:
+    """Any JSBSim model opened for identification (flighttow.flight.identify): trims and held-state runs.
+
+    ``root`` is a JSBSim root (``aircraft/``, ``engine/``, ``systems/``); ``aircraft_dir`` (optional)
+    the folder holding ``NAME/NAME.xml`` when it is not ``root/aircraft``. SI in and out.
+    """
+
+    def __init__(self, name: str, root, aircraft_dir=None, dt_s: float = 1.0 / 120.0):
+        root = Path(root)
+        fdm = jsbsim.FGFDMExec(str(root))
+        fdm.set_debug_level(0)
+        adir = Path(aircraft_dir) if aircraft_dir is not None else root / "aircraft"
+        try:
+            ok = fdm.load_model_with_paths(name, str(adir), str(root / "engine"), str(root / "systems"))
+        except Exception as exc:  # JSBSim raises its own exception types on a broken XML
+            raise ValueError(f"aircraft = {name!r}: JSBSim could not load {adir / name / (name + '.xml')}: "
+                             f"{str(exc).splitlines()[0] if str(exc) else type(exc).__name__}") from None
+        if not ok:
+            raise ValueError(f"aircraft = {name!r}: JSBSim could not load {adir / name / (name + '.xml')}")
+        fdm.disable_output()
+        fdm.set_dt(dt_s)
+        self.fdm, self.name, self.dt_s = fdm, name, dt_s
+        self.n_engines = int(fdm.get_propulsion().get_num_engines())
+
+    def facts(self) -> dict:
+        """Mass kg, inertia kg m^2 (about the CG, body axes), wing area m^2, span m, chord m, engines.
+
+        As loaded (JSBSim computes the mass properties at its first IC run, done here at 1000 m).
+        """
+        f = self.fdm
+        self._set_level_ic(1000.0, 50.0)
+        slugft2 = LBF / FT * FT * FT  # slug ft^2 -> kg m^2 (1 slug = 1 lbf s^2 / ft)
+        return {
+            "mass_kg": f["inertia/weight-lbs"] * LBF / G0,
+            "ixx_kg_m2": f["inertia/ixx-slugs_ft2"] * slugft2, "iyy_kg_m2": f["inertia/iyy-slugs_ft2"] * slugft2,
+            "izz_kg_m2": f["inertia/izz-slugs_ft2"] * slugft2, "ixz_kg_m2": f["inertia/ixz-slugs_ft2"] * slugft2,
+            "area_m2": f["metrics/Sw-sqft"] * FT * FT, "span_m": f["metrics/bw-ft"] * FT,
+            "chord_m": f["metrics/cbarw-ft"] * FT, "engines": self.n_engines,
+            "cg_in": [f["inertia/cg-x-in"], f["inertia/cg-y-in"], f["inertia/cg-z-in"]],
+        }
+
+    def _set_level_ic(self, altitude_m: float, airspeed_m_s: float, alpha_rad: float = 0.0) -> None:
+        f = self.fdm
+        for k, v in (("lat-geod-deg", 45.0), ("long-gc-deg", 0.0), ("h-sl-ft", altitude_m / FT), ("psi-true-deg", 0.0),
+                     ("phi-rad", 0.0), ("beta-rad", 0.0), ("gamma-rad", 0.0), ("alpha-rad", alpha_rad),
+                     ("vt-fps", airspeed_m_s / FT), ("p-rad_sec", 0.0), ("q-rad_sec", 0.0), ("r-rad_sec", 0.0)):
+            f[f"ic/{k}"] = v
+        f["propulsion/fuel_freeze"] = 1
+        f.run_ic()
+        f["propulsion/set-running"] = -1
+        for i in range(self.n_engines):
+            f[f"fcs/mixture-cmd-norm[{i}]"] = 1.0
+            f[f"fcs/advance-cmd-norm[{i}]"] = 1.0  # constant-speed propellers: fine pitch (max rpm)
+
+    def _aero(self) -> dict:
+        f = self.fdm
+        qs = f["aero/qbar-psf"] * f["metrics/Sw-sqft"] * LBF
+        return {"alpha_rad": f["aero/alpha-rad"], "cl": f["forces/fwz-aero-lbs"] * LBF / qs,
+                "cd": f["forces/fwx-aero-lbs"] * LBF / qs, "airspeed_m_s": f["velocities/vt-fps"] * FT,
+                "thrust_n": f["forces/fbx-prop-lbs"] * LBF, "throttle": f["fcs/throttle-cmd-norm"],
+                "elevator": f["fcs/elevator-cmd-norm"] + f["fcs/pitch-trim-cmd-norm"]}
+
+    def level_trim(self, altitude_m: float, airspeed_m_s: float, mixture: float = 1.0) -> dict | None:
+        """JSBSim's full trim in straight and level flight; the trimmed aero state, or None on failure.
+
+        Returns alpha, C_L and C_D (JSBSim's wind-axis aerodynamic forces over q S; JSBSim stores
+        lift and drag positive), thrust along body x, throttle and the total elevator command.
+        """
+        self._set_level_ic(altitude_m, airspeed_m_s, 0.05)
+        for i in range(self.n_engines):
+            self.fdm[f"fcs/mixture-cmd-norm[{i}]"] = mixture
+        try:
+            with quiet_stdout():
+                self.fdm.do_trim(1)
+        except Exception:  # TrimFailureError, or another JSBSim error from a diverging trim
+            return None
+        out = self._aero()
+        if not all(math.isfinite(v) for v in out.values()):
+            return None
+        return out
+
+    def held_full_throttle(self, altitude_m: float, airspeed_m_s: float, alpha_rad: float,
+                           settle_s: float = 10.0, mixture: float = 1.0) -> float:
+        """Thrust along body x (N) at full throttle with the rigid body held at (h, V, alpha), level.
+
+        The integrators of the rigid body are set to none (``_FREEZE``) so the aircraft stays at
+        the IC while engines and propellers run ``settle_s`` to their steady state at that speed.
+        """
+        self._set_level_ic(altitude_m, airspeed_m_s, alpha_rad)
+        f = self.fdm
+        saved = [f[p] for p in _FREEZE]
+        for p in _FREEZE:
+            f[p] = 0
+        for i in range(self.n_engines):
+            f[f"fcs/throttle-cmd-norm[{i}]"] = 1.0
+            f[f"fcs/mixture-cmd-norm[{i}]"] = mixture
+        try:
+            for _ in range(int(round(settle_s / self.dt_s))):
+                f.run()
+            thrust = f["forces/fbx-prop-lbs"] * LBF
+        finally:
+            for p, v in zip(_FREEZE, saved):
+                f[p] = v
+        return thrust
+
+    def vt_m_s(self) -> float:
+        """Current true airspeed, m/s (to check that a held run stayed put)."""
+        return self.fdm["velocities/vt-fps"] * FT
+
+    def held_coefficients(self, altitude_m: float, airspeed_m_s: float, alpha_rad: float, beta_rad: float = 0.0,
+                          rates_b_rad_s=(0.0, 0.0, 0.0), controls=(0.0, 0.0, 0.0), throttle: float = 0.5,
+                          settle_s: float = 0.5) -> dict:
+        """Aerodynamic coefficients with the rigid body held (``_FREEZE``) at the state given.
+
+        ``controls`` = normalised (elevator, aileron, rudder) commands, held ``settle_s`` so the
+        flight control system's actuators reach them. Returns C_L, C_D, C_Y (body side force),
+        C_l, C_m, C_n (body moments about the CG over q S b, q S c, q S b: aerodynamic plus
+        propulsive, so the thrust line's and the propeller's moments at ``throttle`` are in them).
+        """
+        f = self.fdm
+        for k, v in (("lat-geod-deg", 45.0), ("long-gc-deg", 0.0), ("h-sl-ft", altitude_m / FT), ("psi-true-deg", 0.0),
+                     ("phi-rad", 0.0), ("gamma-rad", 0.0), ("alpha-rad", alpha_rad), ("beta-rad", beta_rad),
+                     ("vt-fps", airspeed_m_s / FT), ("p-rad_sec", rates_b_rad_s[0]), ("q-rad_sec", rates_b_rad_s[1]),
+                     ("r-rad_sec", rates_b_rad_s[2])):
+            f[f"ic/{k}"] = v
+        f.run_ic()
+        saved = [f[p] for p in _FREEZE]
+        for p in _FREEZE:
+            f[p] = 0
+        f["fcs/elevator-cmd-norm"], f["fcs/aileron-cmd-norm"], f["fcs/rudder-cmd-norm"] = controls
+        f["fcs/pitch-trim-cmd-norm"] = f["fcs/roll-trim-cmd-norm"] = f["fcs/yaw-trim-cmd-norm"] = 0.0
+        for i in range(self.n_engines):
+            f[f"fcs/throttle-cmd-norm[{i}]"] = throttle
+        try:
+            for _ in range(max(1, int(round(settle_s / self.dt_s)))):
+                f.run()
+            qs = f["aero/qbar-psf"] * f["metrics/Sw-sqft"]
+            b, c = f["metrics/bw-ft"], f["metrics/cbarw-ft"]
+            out = {"cl": f["forces/fwz-aero-lbs"] / qs, "cd": f["forces/fwx-aero-lbs"] / qs,
+                   "cy": f["forces/fby-aero-lbs"] / qs,
+                   "cl_roll": (f["moments/l-aero-lbsft"] + f["moments/l-prop-lbsft"]) / (qs * b),
+                   "cm": (f["moments/m-aero-lbsft"] + f["moments/m-prop-lbsft"]) / (qs * c),
+                   "cn": (f["moments/n-aero-lbsft"] + f["moments/n-prop-lbsft"]) / (qs * b),
+                   "alpha_rad": f["aero/alpha-rad"], "beta_rad": f["aero/beta-rad"]}
+        finally:
+            for p, v in zip(_FREEZE, saved):
+                f[p] = v
+        return out
+
+    def held_thrust_at_throttle(self, altitude_m: float, airspeed_m_s: float, alpha_rad: float, throttle: float,
+                                settle_s: float = 6.0, mixture: float = 1.0) -> float:
+        """Thrust (N, body x) at ``throttle`` with the rigid body held (as ``held_full_throttle``)."""
+        self._set_level_ic(altitude_m, airspeed_m_s, alpha_rad)
+        f = self.fdm
+        saved = [f[p] for p in _FREEZE]
+        for p in _FREEZE:
+            f[p] = 0
+        for i in range(self.n_engines):
+            f[f"fcs/throttle-cmd-norm[{i}]"] = throttle
+            f[f"fcs/mixture-cmd-norm[{i}]"] = mixture
+        try:
+            for _ in range(int(round(settle_s / self.dt_s))):
+                f.run()
+            return f["forces/fbx-prop-lbs"] * LBF
+        finally:
+            for p, v in zip(_FREEZE, saved):
+                f[p] = v

@@ -31,14 +31,18 @@ tests/test_flight_nocable.py.
 
 from __future__ import annotations
 
+import contextlib
 import math
+import os
 import time
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
+from ..cable.numerics import RUN_DEFAULTS, cable_numerics, check_integrator, check_lumping
 from ..records import RecordOptions
 from ..outputs import check_outputs
 from ..specs import (
+    AIRCRAFT,
     ORBIT_RANGES,
     AircraftSpec,
     CableSpec,
@@ -54,6 +58,10 @@ from ..specs import (
 )
 
 START_MODES = ("orbit", "straight")
+
+
+_FOREIGN_MODELS: dict = {}
+"""Foreign aircraft prepared for flight in this process: registered name -> AircraftModel."""
 
 
 @dataclass(frozen=True)
@@ -79,6 +87,11 @@ class Mission:
     starts on that periodic state, and an outer loop on a drogue GPS (``drogue_gps_*``: rate Hz,
     1-sigma noise m, delay s, seed) trims the centre and altitude once per orbit with
     ``keeper_gain``.
+
+    Cable numerics (``flighttow.cable.numerics``): ``lumping`` ("centred" by default; "paper") and
+    ``integrator`` ("implicit" by default; "explicit") for everything the flight builds from the
+    cable (start state, predictions, periodic state, tow load); the default orbit's design stays
+    the paper's (paper lumping), as ``optimize`` computes it.
     """
 
     aircraft: str
@@ -118,11 +131,16 @@ class Mission:
     out_dir: str | None = None
     records: RecordOptions = field(default_factory=RecordOptions)
     plots: bool = True
+    lumping: str = RUN_DEFAULTS["lumping"]
+    integrator: str = RUN_DEFAULTS["integrator"]
+    towpoint_b_m: tuple | None = None
+    identify_altitude_m: float | None = None
 
     def __post_init__(self):
         from .cosim import TURBULENCE
 
-        aircraft(self.aircraft)
+        if not self._foreign:
+            aircraft(self.aircraft)
         length, diameter, masses = check_cable_options(self.length_m, self.diameter_mm, self.masses)
         chk = {
             "limit_margin": check_range("limit-margin", self.limit_margin, 0.0, 0.5),
@@ -149,6 +167,8 @@ class Mission:
             object.__setattr__(self, "kick_m", check_range("kick", self.kick_m, 0.0, 1000.0, unit="m"))
             if not self.cable:
                 raise ValueError("kick: --kick needs the cable (drop --no-cable)")
+        check_lumping(self.lumping)
+        check_integrator(self.integrator)
         if self.start not in START_MODES:
             raise ValueError(f"start = {self.start!r} is unknown: choose one of {', '.join(START_MODES)}")
         if self.start == "straight":
@@ -168,6 +188,7 @@ class Mission:
             check_range("keeper-gain", self.keeper_gain, 0.0, 1.0)
         if not isinstance(self.records, RecordOptions):
             raise ValueError(f"records = {self.records!r} must be a flighttow.records.RecordOptions")
+        self._resolve_aircraft()
         out = self.output_dir
         check_outputs({"--out (flight.npz)": out / "flight.npz", "--rrd": self.records.rrd, "--tlog": self.records.tlog},
                       folders={"--out": out})
@@ -185,11 +206,49 @@ class Mission:
             check_orbit(self.radius_m, self.omega_rad_s)
         if self.altitude_m is not None:
             out["altitude_m"] = check_range("altitude", self.altitude_m, 200.0, 15000.0, unit="m")
+        if self.identify_altitude_m is not None:
+            out["identify_altitude_m"] = check_range("identify-altitude", self.identify_altitude_m, 0.0, 20000.0, unit="m")
+        if self.towpoint_b_m is not None:
+            if len(self.towpoint_b_m) != 3:
+                raise ValueError(f"towpoint-b-m = {self.towpoint_b_m!r} must be three numbers X Y Z, m")
+            out["towpoint_b_m"] = tuple(check_range("towpoint-b-m", c, -100.0, 100.0, unit="m") for c in self.towpoint_b_m)
         return out
 
     @property
+    def _foreign(self) -> bool:
+        """True for an ``aircraft`` that names a JSBSim library model, a folder or a .toml (not yet registered)."""
+        name = str(self.aircraft).strip()
+        return name.lower() not in AIRCRAFT and (name.lower().startswith("jsbsim:") or name.lower().endswith(".toml")
+                                                 or Path(name).exists())
+
+    def _resolve_aircraft(self) -> None:
+        """A foreign ``aircraft`` (jsbsim:NAME, a folder, a .toml) is identified and registered under its name
+        (``aircraft_source.prepare_flight``, after every other option is checked); ``aircraft`` then holds that name."""
+        if not self._foreign:
+            return
+        name = str(self.aircraft).strip()
+        from .aircraft_source import prepare_flight
+
+        model = prepare_flight(
+            name, cable=CableSpec(length_m=check_range("length", self.length_m, 0, 1e6, lo_open=True, unit="m"),
+                                  diameter_m=1e-3 if self.diameter_mm is None else self.diameter_mm * 1e-3,
+                                  n_masses=self.masses, material=material(self.material)),
+            drogue=DrogueSpec(self.drogue_mass_kg, self.drogue_cda_m2), limit_margin=self.limit_margin,
+            towpoint_b_m=self.towpoint_b_m, identify_altitude_m=self.identify_altitude_m, radius_m=self.radius_m,
+            omega_rad_s=self.omega_rad_s, altitude_m=self.altitude_m, drogue_altitude_m=self.drogue_altitude_m)
+        object.__setattr__(self, "aircraft", model.name)
+        _FOREIGN_MODELS[model.name] = model
+
+    @property
+    def aircraft_model(self) -> dict:
+        """The JSON ``aircraft_model`` of the aircraft flown (where its point-mass numbers came from)."""
+        if self.aircraft in _FOREIGN_MODELS:
+            return _FOREIGN_MODELS[self.aircraft].as_dict()
+        return {"name": self.aircraft, "source": "preset", "parameters_from": "preset", "identified": {}}
+
+    @property
     def aircraft_spec(self) -> AircraftSpec:
-        """The aircraft preset."""
+        """The aircraft's point-mass spec (a preset, or a registered foreign aircraft)."""
         return aircraft(self.aircraft)
 
     @property
@@ -248,7 +307,9 @@ class MissionResult:
     from; ``drogue``, ``wind``, ``kick``, ``start``: the summaries (None when not applicable);
     ``settling``: whether the window had settled (``steady.settling``: settled, reasons,
     suggested_duration_s);
-    ``files``, ``records``: what was written; ``wall_s``: wall time of the whole call.
+    ``files``, ``records``: what was written; ``wall_s``: wall time of the whole call;
+    ``warnings``/``ground``: the drogue or cable more than 1 m below the ground at 0 m
+    (``flighttow.ground.ground_report``) and its numbers.
     """
 
     mission: Mission
@@ -270,6 +331,9 @@ class MissionResult:
     files: dict = field(default_factory=dict)
     records: dict = field(default_factory=dict)
     wall_s: float = 0.0
+    warnings: list = field(default_factory=list)
+    ground: dict = field(default_factory=dict)
+    cable_integrator: dict | None = None
 
     def flown(self, quantity: str):
         """The flown steady value of a table row, e.g. ``flown("tow_tension_n")``."""
@@ -288,6 +352,8 @@ class MissionResult:
         duration = self.mission.duration_s
         out.update({
             "aircraft": self.mission.aircraft_spec.name,
+            "aircraft_model": self.mission.aircraft_model,
+            "predictions_from": predictions_from(self.mission.aircraft_model),
             "cable": self.mission.cable,
             "duration_s": duration,
             "dt_s": self.mission.dt_s,
@@ -300,7 +366,14 @@ class MissionResult:
             "deviations": self.deviations,
             "files": self.files,
             "records": self.records,
+            "cable_flown": self.record.meta.get("settings") or None,
+            "ground": self.ground,
+            "warnings": self.warnings,
+            "lumping": self.mission.lumping,
+            "integrator": self.mission.integrator,
         })
+        if self.cable_integrator is not None:
+            out["cable_integrator"] = self.cable_integrator
         return out
 
 
@@ -312,7 +385,8 @@ def _orbit(m: Mission, template: CableSpec, drogue: DrogueSpec) -> dict:
         return {"radius_m": m.radius_m, "omega_rad_s": m.omega_rad_s, "altitude_m": m.altitude_m,
                 "diameter_mm": m.diameter_mm if m.diameter_mm is not None else 1.0,
                 "drogue_altitude_m": m.drogue_altitude_m, "source": "command line"}
-    orb = default_orbit(m.aircraft_spec.name, m.limit_margin, template, drogue)
+    with cable_numerics(lumping="paper"):  # the paper's optimum, as ``optimize`` gives it
+        orb = default_orbit(m.aircraft_spec.name, m.limit_margin, template, drogue)
     for key, val in (("radius_m", m.radius_m), ("omega_rad_s", m.omega_rad_s), ("altitude_m", m.altitude_m)):
         if val is not None:
             orb[key] = val
@@ -426,29 +500,154 @@ def _attach_nodes(record, load, with_cable: bool):
     return record
 
 
-def _fly(m: Mission, setup, load, progress, schedule=None):
-    """Fly, streaming MAVLink live when asked; a failed flight's partial record is written first."""
+def _run_settings(m: Mission, setup, cable, drogue, eq, comp) -> dict:
+    """The settings written into the telemetry (``records.settings``): the cable and drogue flown
+    and, for a calm start on the orbit, the equilibrium started from (its orbit centre, tow point
+    radius, signed rate and drogue altitude), so that a replay starts where the flight did."""
+    from ..geodesy import LocalFrame
+    from ..records.settings import cable_settings
+
+    if not m.cable:
+        return {}
+    out = cable_settings(cable, drogue)
+    if m.start == "orbit" and comp is None and eq is not None and not m.windy:
+        cmd = setup.orbit
+        lat, lon, _ = LocalFrame(setup.lat0_deg, setup.lon0_deg, 0.0).to_geodetic(
+            (cmd.centre_enu_m[0], cmd.centre_enu_m[1], 0.0))
+        out.update(orbit_centre_lat_deg=float(lat), orbit_centre_lon_deg=float(lon), start_radius_m=float(eq.radius_m),
+                   start_omega_rad_s=float(eq.omega_rad_s) * cmd.direction, start_drogue_altitude_m=float(eq.drogue_altitude_m))
+    return out
+
+
+def _telemetry_sink(m: Mission, setup, load, settings: dict, start_unix_s: float):
+    """The MAVLink written while flying (``records.FlightTelemetry``: --tlog and --mavlink), or None."""
+    if not (m.records.mavlink or m.records.tlog):
+        return None
+    from ..records import FlightTelemetry
+
+    return FlightTelemetry(tlog=m.records.tlog, url=m.records.mavlink, pace=m.records.pace,
+                           rate_hz=m.records.telemetry_rate, lat0_deg=setup.lat0_deg, lon0_deg=setup.lon0_deg,
+                           load=load, settings=settings, start_unix_s=start_unix_s)
+
+
+@contextlib.contextmanager
+def _shield_signals():
+    """Ignore further SIGINT/SIGTERM/SIGHUP while an interrupted run writes what it kept (the
+    previous handlers come back afterwards)."""
+    import signal
+    import threading
+
+    saved = {}
+    if threading.current_thread() is threading.main_thread():
+        for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
+            saved[sig] = signal.signal(sig, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        for sig, handler in saved.items():
+            signal.signal(sig, handler)
+
+
+CHECKPOINT_WALL_S = float(os.environ.get("FLIGHTTOW_CHECKPOINT_S", "30"))
+"""Wall time between checkpoints of a flight's record (``FLIGHTTOW_CHECKPOINT_S`` overrides)."""
+
+
+def _write_partial(m: Mission, partial, load, settings: dict, start_unix_s: float) -> list:
+    """Write the record so far as ``flight_partial.npz`` and the rrd, each to a temporary file then
+    renamed (a reader never sees half a file); returns "path (what)" strings."""
+    from ..records import write_records
+
+    written = []
+    if partial is None or not partial.n_samples:
+        return written
+    partial.meta.update(settings=settings, start_unix_s=start_unix_s)
+    _attach_nodes(partial, load, m.cable)
+    m.output_dir.mkdir(parents=True, exist_ok=True)
+    path = m.output_dir / "flight_partial.npz"
+    tmp = m.output_dir / ".flight_partial.tmp.npz"
+    partial.save(tmp)
+    os.replace(tmp, path)
+    written.append(f"{path} (flight record, {partial.t_s[-1]:.1f} s)")
+    if m.records.rrd:
+        rrd = Path(m.records.rrd)
+        tmp = rrd.with_name(f".{rrd.name}.tmp")
+        write_records(replace(m.records, mavlink=None, tlog=None, rrd=str(tmp)), partial)
+        os.replace(tmp, rrd)
+        written.append(f"{rrd} (rerun recording)")
+    return written
+
+
+class _FlightMonitor:
+    """The flight loop's monitor: the telemetry sink (tlog, live stream) and the checkpoints that
+    keep ``flight_partial.npz`` and the rrd of the record so far on disk every ``CHECKPOINT_WALL_S``
+    of wall time (so even a killed run leaves readable records of most of what it flew)."""
+
+    def __init__(self, m: Mission, load, sink, settings: dict, start_unix_s: float):
+        self.m, self.load, self.sink, self.settings, self.start_unix_s = m, load, sink, settings, start_unix_s
+        self.next_wall_s = time.monotonic() + CHECKPOINT_WALL_S
+        self.checkpoints = 0
+
+    def start(self, fdm, st, force_enu_n) -> None:
+        """The state at t = 0."""
+        if self.sink is not None:
+            self.sink.start(fdm, st, force_enu_n)
+
+    def __call__(self, fdm, st, force_enu_n) -> None:
+        if self.sink is not None:
+            self.sink(fdm, st, force_enu_n)
+
+    def checkpoint_due(self) -> bool:
+        """True when the next checkpoint's wall time has come."""
+        return time.monotonic() >= self.next_wall_s
+
+    def checkpoint(self, partial) -> None:
+        """Write the record so far (and flush the tlog)."""
+        if self.sink is not None and self.sink.writer is not None:
+            self.sink.writer.f.flush()
+        _write_partial(self.m, partial, self.load, self.settings, self.start_unix_s)
+        self.checkpoints += 1
+        self.next_wall_s = time.monotonic() + CHECKPOINT_WALL_S
+
+
+def _keep_interrupted(m: Mission, exc, load, sink, settings: dict, start_unix_s: float) -> None:
+    """An interrupted flight: write its partial record (npz, rrd) and close the streamed tlog; sets ``exc.written``."""
+    with _shield_signals():
+        written = []
+        if sink is not None:
+            for kind, info in sink.close().items():
+                written.append(f"{info.get('path', info.get('url'))} ({kind}, {info.get('records', info.get('packets'))} records)")
+        exc.written = written + _write_partial(m, getattr(exc, "partial", None), load, settings, start_unix_s)
+
+
+def _fly(m: Mission, setup, load, progress, schedule=None, settings=None):
+    """Fly, writing the tlog and streaming MAVLink as it goes; a failed or interrupted flight's
+    partial record is written first (``flight_partial.npz``). Returns (record, what the sink wrote)."""
     from ..errors import SimulationError
     from .cosim import fly
 
-    live = None
-    if m.records.mavlink:
-        from ..records import LiveTelemetry
-
-        live = LiveTelemetry(m.records.mavlink, pace=m.records.pace, rate_hz=m.records.telemetry_rate,
-                             lat0_deg=setup.lat0_deg, lon0_deg=setup.lon0_deg, load=load)
+    settings = dict(settings or {})
+    start_unix_s = time.time()  # t = 0 of the flight in the telemetry and the record
+    sink = _telemetry_sink(m, setup, load, settings, start_unix_s)
+    monitor = _FlightMonitor(m, load, sink, settings, start_unix_s)
     try:
-        rec = fly(setup, load, progress=progress, monitor=live, schedule=schedule)
+        rec = fly(setup, load, progress=progress, monitor=monitor, schedule=schedule)
     except SimulationError as exc:
-        if live is not None:
-            live.close()
+        if sink is not None:
+            sink.close()
         if exc.partial is None:
             raise
         m.output_dir.mkdir(parents=True, exist_ok=True)
         path = m.output_dir / "flight_partial.npz"
+        exc.partial.meta["settings"] = settings
         _attach_nodes(exc.partial, load, m.cable).save(path)
         raise SimulationError(f"{exc}; the partial record was written to {path}", partial=exc.partial) from None
-    return _attach_nodes(rec, load, m.cable), live
+    except KeyboardInterrupt as exc:
+        _keep_interrupted(m, exc, load, sink, settings, start_unix_s)
+        raise
+    rec.meta.update(settings=settings, start_unix_s=start_unix_s)
+    if monitor.checkpoints:  # the whole record follows: no stale partial beside it
+        (m.output_dir / "flight_partial.npz").unlink(missing_ok=True)
+    return _attach_nodes(rec, load, m.cable), ({} if sink is None else sink.close())
 
 
 def _window_start(m: Mission, rec, setup, kick_time_s=None, eq=None) -> float:
@@ -494,7 +693,48 @@ def _station_summary(ac, comp, keeper, setup, res, design_s) -> dict:
     }
 
 
+def _predict_and_plot(m: Mission, rec, rec_path, res, cmd, comp, keeper) -> list:
+    """Put the predicted cable shape at the end of the run on the record (the equilibrium at the
+    flown orbit in calm air, the periodic solution in station keeping; ``flight.cable_shape``),
+    save it again and draw the figures; returns the figures' paths."""
+    from .cable_shape import attach_cable_prediction
+
+    if m.cable and comp is not None:
+        shift = [0.0, 0.0, 0.0]
+        if keeper is not None:  # the outer loop moved the designed orbit (cmd) to keeper.cmd
+            shift = [keeper.cmd.centre_enu_m[0] - cmd.centre_enu_m[0], keeper.cmd.centre_enu_m[1] - cmd.centre_enu_m[1],
+                     keeper.cmd.altitude_m - cmd.altitude_m]
+        attach_cable_prediction(rec, periodic=comp.state, shift_enu_m=shift,
+                                label="periodic solution (moved as the station keeper moved the orbit)")
+    elif m.cable and res.equilibrium is not None:
+        attach_cable_prediction(rec, equilibrium=res.equilibrium, label="equilibrium at the flown orbit")
+    if "cable_prediction" in rec.meta:
+        rec.save(rec_path)
+    if not m.plots:
+        return []
+    from ..plots import plot_flight
+
+    return plot_flight(rec, m.output_dir)
+
+
+def predictions_from(model: dict) -> dict:
+    """Where each predicted quantity's parameters came from: the aircraft's (preset/identified/description) or the cable's."""
+    ac = model["parameters_from"]
+    cable = "cable equilibrium (flighttow.equilibrium)"
+    return {"orbit_radius_m": "commanded", "omega_rad_s": "commanded", "altitude_m": "commanded",
+            "airspeed_m_s": "commanded", "bank_deg": f"point-mass trim with {ac} parameters",
+            "roll_deg": f"point-mass trim with {ac} parameters", "alpha_deg": f"point-mass trim with {ac} lift curve",
+            "thrust_n": f"point-mass trim with {ac} polar", "power_w": f"point-mass trim with {ac} polar",
+            "tow_tension_n": cable, "drogue_radius_m": cable, "drogue_altitude_m": cable}
+
+
 def fly_mission(mission: Mission, *, progress=None, log=None) -> MissionResult:
+    """Fly ``mission`` with its cable numerics (``Mission.lumping``/``integrator``); see ``_fly_mission``."""
+    with cable_numerics(mission.lumping, mission.integrator):
+        return _fly_mission(mission, progress=progress, log=log)
+
+
+def _fly_mission(mission: Mission, *, progress=None, log=None) -> MissionResult:
     """Fly ``mission`` and validate what it settled to; returns a ``MissionResult``.
 
     Raises ValueError (naming the option) for an orbit or start the models refuse, before the
@@ -514,8 +754,10 @@ def fly_mission(mission: Mission, *, progress=None, log=None) -> MissionResult:
     design_s = time.perf_counter() - t_pre
     cmd = setup.orbit
     t0 = time.perf_counter()
-    rec, live = _fly(m, setup, load, progress, keeper)
+    settings = _run_settings(m, setup, cable, drogue, eq, comp)
+    rec, streamed = _fly(m, setup, load, progress, keeper, settings)
     wall = time.perf_counter() - t0
+    integ = getattr(load, "integ", None)
     out_dir = m.output_dir
     out_dir.mkdir(parents=True, exist_ok=True)
     t_from = _window_start(m, rec, setup, getattr(load, "kicked_at_s", None), eq)
@@ -524,13 +766,11 @@ def fly_mission(mission: Mission, *, progress=None, log=None) -> MissionResult:
         rec.meta["station_keeping"] = {"target_enu_m": [float(v) for v in comp.target_enu_m], "window_from_s": t_from,
                                        "period_s": comp.path.period_s,
                                        "predicted_drogue_enu_m": st.drogue_enu_m[:-1].tolist()}
+    if m.cable:
+        rec.commanded.setdefault("drogue_altitude_m", orb["drogue_altitude_m"])
     rec_path = out_dir / "flight.npz"
     rec.save(rec_path)
-    plots = []
-    if m.plots:
-        from ..plots import plot_flight
-
-        plots = plot_flight(rec, out_dir)
+    res_records = dict(write_records(replace(m.records, mavlink=None, tlog=None), rec), **streamed)
     sv = steady_values(rec, t_from)
     steady = orbit_rows(sv, cmd)
     res = MissionResult(m, rec, {}, steady, t_from, {}, start_equilibrium=eq if steq is None else steq)
@@ -563,12 +803,8 @@ def fly_mission(mission: Mission, *, progress=None, log=None) -> MissionResult:
         res.kick = compare_kick(rec, load, eqk, m.kick_m)
     res.settling = settling(rec, t_from, cmd.omega_rad_s, (cmd if keeper is None else keeper.cmd).centre_enu_m,
                             m.cable, start=res.start, kick=res.kick)
-    if live is not None:
-        streamed = live.close()
-        res.records = write_records(replace(m.records, mavlink=None), rec)
-        res.records["mavlink"] = streamed
-    else:
-        res.records = write_records(m.records, rec)
+    plots = _predict_and_plot(m, rec, rec_path, res, cmd, comp, keeper)
+    res.records = res_records
     res.wall_s = wall
     res.commanded = {
         "radius_m": cmd.radius_m, "omega_rad_s": cmd.omega_rad_s, "altitude_m": cmd.altitude_m,
@@ -583,4 +819,12 @@ def fly_mission(mission: Mission, *, progress=None, log=None) -> MissionResult:
         "altitude_max_m": sv["altitude_dev_m"], "airspeed_max_m_s": sv["airspeed_dev_m_s"],
     }
     res.files = {"record": str(rec_path), "plots": plots}
+    if m.cable:
+        from ..ground import ground_report
+
+        res.warnings, res.ground = ground_report(
+            rec.t_s, rec.drogue_enu_m[:, 2], 0.0, t_nodes_s=rec.t_nodes_s,
+            nodes_z_m=rec.nodes_enu_m[..., 2] if rec.nodes_enu_m.size else None,
+            where="sea level" + (", the --ground plane" if m.ground else ", no ground contact"))
+    res.cable_integrator = integ.report() if integ is not None else None
     return res

@@ -53,7 +53,10 @@ class LogReplay:
     auto, hanging or equilibrium; ``step_s``: towpoint exchange step; ``lever_arm_b_m``: tow
     point from the CG, body forward/right/down (None: the log's channels, else zero);
     ``smoothing_m``: RMS tolerance of the track spline; ``retime``: velocity-consistent retiming;
-    ``cable``/``drogue``: specs (None: the paper's baseline). Outputs: ``record`` (.npz),
+    ``cable``/``drogue``: specs; when None, ``cable_options`` (the cable options given, by
+    argparse dest: length, diameter_mm, masses, material, drogue_mass, drogue_cda) over the
+    settings flighttow wrote into the log (``records.settings``) over the paper's baseline.
+    ``ground_altitude_m``: the ground, m AMSL (None: the log's home altitude, else 0). Outputs: ``record`` (.npz),
     ``rrd``, ``tlog``, ``mavlink`` URL, ``pace``, ``cable_rate_hz`` (cable shapes in the rrd).
     """
 
@@ -69,6 +72,8 @@ class LogReplay:
     retime: bool = True
     cable: CableSpec | None = None
     drogue: DrogueSpec | None = None
+    cable_options: dict | None = None
+    ground_altitude_m: float | None = None
     record: str | None = None
     rrd: str | None = None
     tlog: str | None = None
@@ -91,6 +96,15 @@ class LogReplay:
                                                             for v in self.lever_arm_b_m))
         if self.start not in START_MODES:
             raise ValueError(f"start = {self.start!r} is unknown: choose one of {', '.join(START_MODES)}")
+        if self.cable_options:
+            from .settings import BASELINE, specs_from_values
+
+            _, given_drogue = specs_from_values({**BASELINE, **self.cable_options})  # the given options' ranges, before the log is read
+            if not self.view_only:
+                check_drogue_for_time_domain(given_drogue.mass_kg, given_drogue.cda_m2)
+        if self.ground_altitude_m is not None:
+            object.__setattr__(self, "ground_altitude_m",
+                               check_range("ground-altitude", self.ground_altitude_m, -500.0, 9000.0, unit="m"))
         if self.drogue is not None and not self.view_only:
             check_drogue_for_time_domain(self.drogue.mass_kg, self.drogue.cda_m2)
         check_log_file(self.log)
@@ -144,8 +158,79 @@ def _track_summary(r: LogReplay, geo, sel, local, lever, segments) -> dict:
     return out
 
 
+def _cable(r: LogReplay, geo, out: dict):
+    """The cable and drogue replayed (see ``LogReplay``); notes them in the summary ``out``."""
+    from .settings import cable_option_values, cable_settings, specs_from_values
+
+    if r.cable is not None or r.drogue is not None:
+        cable = CableSpec() if r.cable is None else r.cable
+        drogue = DrogueSpec() if r.drogue is None else r.drogue
+        used = []
+    else:
+        from types import SimpleNamespace
+
+        values, used = cable_option_values(SimpleNamespace(**(r.cable_options or {})), geo.settings)
+        cable, drogue = specs_from_values(values)
+    out["cable"] = dict(cable_settings(cable, drogue), from_log=used)
+    return cable, drogue
+
+
+def _ground_and_load(r: LogReplay, geo, result, cable, out: dict) -> list:
+    """The ground (``--ground-altitude``, else the log's home altitude, else 0) and the warnings of
+    ``flighttow.ground``: drogue or cable below it, long slack, snatch loads; numbers into ``out``."""
+    from ..ground import ground_report, load_warnings
+
+    if r.ground_altitude_m is not None:
+        ground, where = r.ground_altitude_m, "--ground-altitude"
+    elif geo.home_alt_m is not None:
+        ground, where = geo.home_alt_m, f"the log's home altitude, {geo.home_source}"
+    else:
+        ground, where = 0.0, "sea level: the log gives no home altitude"
+    warnings, numbers = ground_report(result.t_s, result.drogue_enu_m[:, 2], ground, t_nodes_s=result.t_nodes_s,
+                                      nodes_z_m=result.nodes_enu_m[..., 2] if result.nodes_enu_m.size else None,
+                                      where=where)
+    out.update(numbers, ground_source=where)
+    duration = float(result.t_s[-1] - result.t_s[0])
+    return warnings + load_warnings(duration, out.get("slack_time_s", 0.0), out["max_tension_n"], cable.breaking_tension_n)
+
+
+ORBIT_KEYS = ("orbit_centre_lat_deg", "orbit_centre_lon_deg", "start_radius_m", "start_omega_rad_s",
+              "start_drogue_altitude_m")
+"""Settings of the equilibrium a flighttow flight started from (calm orbit start)."""
+
+
+def _logged_orbit(r: LogReplay, geo, local, out: dict):
+    """The flown start equilibrium from the log's settings, for the replay's equilibrium start:
+    used when the cable is the flown one (no cable option given, no spec passed) and all its
+    settings are present; else None (the fitted orbit)."""
+    s = geo.settings
+    if r.cable is not None or r.drogue is not None or r.cable_options or not all(k in s for k in ORBIT_KEYS):
+        return None
+    if out["cable"]["from_log"] != ["length", "diameter_mm", "masses", "material", "drogue_mass", "drogue_cda"]:
+        return None
+    centre = local.frame.to_enu(s["orbit_centre_lat_deg"], s["orbit_centre_lon_deg"], 0.0)
+    return ((float(np.ravel(centre[0])[0]), float(np.ravel(centre[1])[0])), float(s["start_radius_m"]),
+            float(s["start_omega_rad_s"]), float(s["start_drogue_altitude_m"]))
+
+
+def _fitted_circle(local) -> dict:
+    """The orbit a replayed track flew, as the record's ``commanded`` circle (empty when not orbiting):
+    the least-squares circle through the CG's horizontal positions at their mean altitude, and its
+    sense (``direction`` +1 counter-clockwise seen from above)."""
+    if not local.orbiting or len(local.t_s) < 3:
+        return {}
+    from .track import fit_circle
+
+    centre, radius, rms = fit_circle(local.cg_enu_m[:, :2])
+    d = local.cg_enu_m[:, :2] - centre
+    turn = np.sum(d[:-1, 0] * np.diff(d[:, 1]) - d[:-1, 1] * np.diff(d[:, 0]))  # > 0: counter-clockwise
+    return {"radius_m": radius, "altitude_m": float(np.mean(local.cg_enu_m[:, 2])), "centre_enu_m": centre.tolist(),
+            "direction": 1 if turn >= 0 else -1, "fit_rms_m": rms, "source": "circle fitted to the logged track"}
+
+
 def _telemetry(r: LogReplay, tlog, geo, local, record, result, records: dict) -> None:
-    """The input log's messages with the replay's cable channels (~10 Hz), to a tlog and/or live."""
+    """The input log's messages over the window with the replay's cable channels (~10 Hz, on the
+    vehicle's boot clock), to a tlog and/or live: the same packets to both."""
     from . import mavlink
 
     channels = {}
@@ -160,11 +245,14 @@ def _telemetry(r: LogReplay, tlog, geo, local, record, result, records: dict) ->
         channels = {"tow_tens": result.tension_n[idx], "drg_rad": np.hypot(d[:, 0], d[:, 1]),
                     "drg_alt": h_d, "drg_dlat": lat_d - lat_a, "drg_dlon": lon_d - lon_a}
     sysid = mavlink.vehicle_id(tlog) or 1
-    packets = mavlink.merge_channels(tlog, t_unix if channels else [], channels, system_id=sysid)
+    # the window only (with the settings and home before it), to the file and the link alike
+    window = mavlink.window_records(tlog, geo.t0_unix_s + float(record.t_s[0]) - 0.5, geo.t0_unix_s + float(record.t_s[-1]) + 0.5)
+    packets = mavlink.merge_channels(window, t_unix if channels else [], channels, system_id=sysid)
     if r.tlog:
         records["tlog"] = {"path": str(r.tlog), "records": mavlink.write_packets(packets, r.tlog)}
     if r.mavlink:
-        records["mavlink"] = {"path": r.mavlink, "packets": mavlink.stream_packets(packets, r.mavlink, pace=r.pace)}
+        records["mavlink"] = {"path": r.mavlink, "packets": mavlink.stream_packets(packets, r.mavlink, pace=r.pace),
+                              "sent": True, "confirmed": False}
 
 
 def replay_log(r: LogReplay, *, progress=None, warn=None) -> LogReplayResult:
@@ -196,17 +284,26 @@ def replay_log(r: LogReplay, *, progress=None, warn=None) -> LogReplayResult:
     out = _track_summary(r, geo, sel, local, lever, segments)
     result = None
     if not r.view_only:
-        cable = CableSpec() if r.cable is None else r.cable
-        drogue = DrogueSpec() if r.drogue is None else r.drogue
+        cable, drogue = _cable(r, geo, out)
         result = replay_cable(local, cable, drogue, step_s=r.step_s, start=r.start, node_rate_hz=max(r.cable_rate_hz, 1.0),
-                              smoothing_m=r.smoothing_m, drogue_altitude_m=None, progress=progress)
+                              smoothing_m=r.smoothing_m, drogue_altitude_m=None, progress=progress,
+                              orbit=_logged_orbit(r, geo, local, out))
         out.pop("null_values")
         out.update(result.summary())
         out.update(result.info)
+        for w in _ground_and_load(r, geo, result, cable, out):
+            out["warnings"].append(w)
+            if warn is not None:
+                warn(w)
     records, record = {}, None
     if r.rrd or r.tlog or r.mavlink or r.record:
         record = replay_record(local, result, airspeed_m_s=None if geo.airspeed_m_s is None else sel.airspeed_m_s,
-                               t_airspeed_s=sel.t_s, meta={"start_unix_s": geo.t0_unix_s, "log": str(r.log)})
+                               t_airspeed_s=sel.t_s, commanded=_fitted_circle(local),
+                               meta={"start_unix_s": geo.t0_unix_s, "log": str(r.log)})
+        if result is not None and result.equilibrium is not None:
+            from ..flight.cable_shape import attach_cable_prediction
+
+            attach_cable_prediction(record, equilibrium=result.equilibrium, label="equilibrium of the fitted orbit")
         if r.record:
             record.save(r.record)
             records["record"] = {"path": str(r.record)}
