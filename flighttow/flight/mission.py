@@ -501,15 +501,17 @@ def _attach_nodes(record, load, with_cable: bool):
 
 
 def _run_settings(m: Mission, setup, cable, drogue, eq, comp) -> dict:
-    """The settings written into the telemetry (``records.settings``): the cable and drogue flown
-    and, for a calm start on the orbit, the equilibrium started from (its orbit centre, tow point
+    """The settings written into the telemetry (``records.settings``): the cable and drogue flown,
+    the cable numerics (lumping, integrator, the control step the cable was advanced by) and, for a
+    calm start on the orbit, the equilibrium started from (its orbit centre, tow point
     radius, signed rate and drogue altitude), so that a replay starts where the flight did."""
     from ..geodesy import LocalFrame
     from ..records.settings import cable_settings
 
     if not m.cable:
         return {}
-    out = cable_settings(cable, drogue)
+    out = cable_settings(cable, drogue, lumping=m.lumping, integrator=m.integrator,
+                         cable_step_s=float(setup.dt_s * setup.control_every))
     if m.start == "orbit" and comp is None and eq is not None and not m.windy:
         cmd = setup.orbit
         lat, lon, _ = LocalFrame(setup.lat0_deg, setup.lon0_deg, 0.0).to_geodetic(
@@ -601,12 +603,17 @@ class _FlightMonitor:
         return time.monotonic() >= self.next_wall_s
 
     def checkpoint(self, partial) -> None:
-        """Write the record so far (and flush the tlog)."""
-        if self.sink is not None and self.sink.writer is not None:
-            self.sink.writer.f.flush()
+        """Write the record so far (and flush the tlog); the next one waits at least ten times as
+        long as this one took, so checkpoints of a long record cost at most ~10 % of the flight."""
+        t0 = time.monotonic()
+        if self.sink is not None:
+            self.sink.flush()
+            if self.sink.writer is not None:
+                self.sink.writer.f.flush()
         _write_partial(self.m, partial, self.load, self.settings, self.start_unix_s)
         self.checkpoints += 1
-        self.next_wall_s = time.monotonic() + CHECKPOINT_WALL_S
+        now = time.monotonic()
+        self.next_wall_s = now + max(CHECKPOINT_WALL_S, 10.0 * (now - t0))
 
 
 def _keep_interrupted(m: Mission, exc, load, sink, settings: dict, start_unix_s: float) -> None:
@@ -666,7 +673,8 @@ def _window_start(m: Mission, rec, setup, kick_time_s=None, eq=None) -> float:
     if m.kick_m and kick_time_s is not None and eq is not None and not m.windy:
         from ..stability import stability_of
 
-        tau = -1.0 / (stability_of(eq, n_modes=1).modes[0].eigenvalue_nd.real * eq.omega_rad_s)
+        mode = stability_of(eq, n_modes=60).least_damped_cable_mode()
+        tau = -1.0 / (mode.eigenvalue_nd.real * eq.omega_rad_s)
         t_settled = kick_time_s + KICK_SETTLE_TIME_CONSTANTS * tau
         if float(rec.t_s[-1]) - t_settled >= 2.0 * 2.0 * math.pi / omega:
             t_from = max(t_from, t_settled)
