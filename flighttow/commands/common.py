@@ -82,17 +82,21 @@ def format_table(rows, title: str = "") -> str:
     return "\n".join(lines)
 
 
-def add_numerics_options(p, *, lumping_default: str, integrator_default: str | None = None):
+def add_numerics_options(p, *, lumping_default: str | None, integrator_default: str | None = None,
+                         auto_note: str = ""):
     """``--lumping`` (and, with ``integrator_default``, ``--integrator``): the cable's numerics
-    (``flighttow.cable.numerics``)."""
+    (``flighttow.cable.numerics``). A default of ``"auto"`` leaves the choice to the command
+    (None in ``args``; ``auto_note`` says what it picks)."""
     g = p.add_argument_group("cable numerics")
-    g.add_argument("--lumping", choices=("paper", "centred"), default=lumping_default,
+    auto = lumping_default == "auto"
+    g.add_argument("--lumping", choices=("paper", "centred"), default=None if auto else lumping_default,
                    help="mass and drag lumping: the paper's (full segment masses, drag of the segment below) or "
-                        "centred (half segments at the ends, each segment's drag shared by its two nodes)")
+                        "centred (half segments at the ends, each segment's drag shared by its two nodes)"
+                        + (f" (default: {auto_note})" if auto else ""))
     if integrator_default is not None:
-        g.add_argument("--integrator", choices=("explicit", "implicit"), default=integrator_default,
+        g.add_argument("--integrator", choices=("explicit", "implicit"), default=None if auto else integrator_default,
                        help="cable time integrator: explicit substeps at the axial wave limit (the reference) or "
-                            "one linearly implicit ROS2 step per caller step")
+                            "one linearly implicit ROS2 step per caller step" + (f" (default: {auto_note})" if auto else ""))
     return g
 
 

@@ -322,7 +322,9 @@ def register(sub):
     p.add_argument("--out", default=None, metavar="DIR", help="output folder (default: ./simulate-<aircraft>)")
     _add_wind_options(p)
     add_cable_options(p, diameter_default=None)
-    add_numerics_options(p, lumping_default="centred", integrator_default="implicit")
+    add_numerics_options(p, lumping_default="auto", integrator_default="auto",
+                         auto_note="centred and implicit; paper and explicit for station keeping in wind, whose "
+                                   "periodic solver does not converge with the centred lumping yet")
     from ..records import add_record_options
 
     add_record_options(p)

@@ -131,8 +131,8 @@ class Mission:
     out_dir: str | None = None
     records: RecordOptions = field(default_factory=RecordOptions)
     plots: bool = True
-    lumping: str = RUN_DEFAULTS["lumping"]
-    integrator: str = RUN_DEFAULTS["integrator"]
+    lumping: str | None = None
+    integrator: str | None = None
     towpoint_b_m: tuple | None = None
     identify_altitude_m: float | None = None
 
@@ -167,6 +167,16 @@ class Mission:
             object.__setattr__(self, "kick_m", check_range("kick", self.kick_m, 0.0, 1000.0, unit="m"))
             if not self.cable:
                 raise ValueError("kick: --kick needs the cable (drop --no-cable)")
+        # None: the run's defaults (cable.numerics.RUN_DEFAULTS), except in station keeping, whose
+        # periodic solver (flighttow.periodic: the explicit integrator's discrete map) does not
+        # converge to its tolerance with the centred lumping yet (|G| 2.5e-7 > 1e-8 after 400
+        # iterations for the light's default orbit in 5 m/s): the paper lumping and the explicit
+        # integrator there, as validated in issue 10
+        sk = self.station_keeping
+        if self.lumping is None:
+            object.__setattr__(self, "lumping", "paper" if sk else RUN_DEFAULTS["lumping"])
+        if self.integrator is None:
+            object.__setattr__(self, "integrator", "explicit" if sk else RUN_DEFAULTS["integrator"])
         check_lumping(self.lumping)
         check_integrator(self.integrator)
         if self.start not in START_MODES:
