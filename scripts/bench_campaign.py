@@ -33,20 +33,6 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 TARGET_RATIO = 0.6
 
 
-def _timing(key: str) -> bool:
-    """Keys that hold wall-clock times (the flight's, the station-keeping design's, its solves')."""
-    return "wall" in key or "realtime" in key or key in ("design_s", "solve_s")
-
-
-def _stable(obj):
-    """A result without what differs between two executions of one flight (wall times, paths)."""
-    if isinstance(obj, dict):
-        return {k: _stable(v) for k, v in obj.items() if not _timing(k) and k != "files"}
-    if isinstance(obj, list):
-        return [_stable(v) for v in obj]
-    return obj
-
-
 def study(duration_s: float, quick: bool) -> dict:
     """The benchmark's spec as the TOML's dict."""
     grid = {"aircraft": ["orion", "light", "fighter"], "wind_speed": [3.0, 6.0], "wind_from_deg": [0, 90, 180, 270]}
@@ -70,6 +56,7 @@ def main(argv=None) -> int:
     for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
         os.environ.setdefault(var, "1")
     from flighttow.campaign import ResultStore, parse_spec, run_campaign, run_point
+    from flighttow.campaign.runner import deterministic_part
 
     spec = parse_spec(study(60.0 if a.quick else a.duration, a.quick))
     load_before = _load()
@@ -82,7 +69,8 @@ def main(argv=None) -> int:
         res = run_campaign(spec, out_dir=tmp, workers=a.workers, plots=False, show_progress=False)
         campaign_s = time.perf_counter() - t1
         rows = {r["run_id"]: r for r in ResultStore(Path(tmp) / "results").read()}
-    same = all(rows[k]["status"] == v["status"] and _stable(rows[k]["result"]) == _stable(v.get("result"))
+    same = all(rows[k]["status"] == v["status"]
+               and deterministic_part(rows[k]["result"]) == deterministic_part(v.get("result"))
                for k, v in serial.items())
     ratio = campaign_s / serial_s
     out = {"runs": len(spec.runs), "duration_s": spec.runs[0].params["duration"], "workers": a.workers,

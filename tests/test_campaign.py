@@ -20,6 +20,7 @@ from pathlib import Path
 import pytest
 
 from flighttow.campaign import ResultStore, dask_client, parse_spec, report, run_campaign
+from flighttow.campaign.runner import deterministic_part
 from flighttow.cli import main
 
 REPO = Path(__file__).resolve().parents[1]
@@ -30,20 +31,6 @@ pytestmark = pytest.mark.slow
 def client():
     with dask_client(workers=2) as c:
         yield c
-
-
-def _timing(key: str) -> bool:
-    """Keys that hold wall-clock times (the flight's, the station-keeping design's, its solves')."""
-    return "wall" in key or "realtime" in key or key in ("design_s", "solve_s")
-
-
-def _stable(obj):
-    """The result without what differs between two executions of one flight (wall times, paths)."""
-    if isinstance(obj, dict):
-        return {k: _stable(v) for k, v in obj.items() if not _timing(k) and k != "files"}
-    if isinstance(obj, list):
-        return [_stable(v) for v in obj]
-    return obj
 
 
 def _assert_exactly_once(out: Path, spec):
@@ -154,7 +141,7 @@ def test_scheduler_and_two_worker_processes_match_the_local_cluster(client, tmp_
     assert a.keys() == b.keys()
     for k in a:
         assert (a[k]["status"], a[k]["message"]) == (b[k]["status"], b[k]["message"])
-        assert _stable(a[k]["result"]) == _stable(b[k]["result"])
+        assert deterministic_part(a[k]["result"]) == deterministic_part(b[k]["result"])
     # the refused runs are the ones simulate itself refuses, with its message; the study went on
     assert main(["simulate", "--aircraft", "light", "--duration", "30", "--no-cable", "--wind-speed", "3",
                  "--omega", "2.0", "--out", str(tmp_path / "s")]) == 2

@@ -576,15 +576,9 @@ class ImplicitCableIntegrator(_Stepper):
     def __init__(self, model: CableModel, pos, vel=None, *, t0: float = 0.0, tension_limit_n: float | None = None,
                  check_slack: bool = True, tol_position: float = 0.01, tol_velocity_m_s: float = 0.5,
                  dt_max: float | None = None, **_ignored):
-        self.model = model
-        self.pos = np.ascontiguousarray(np.array(pos, dtype=float))
-        self.vel = np.zeros_like(self.pos) if vel is None else np.ascontiguousarray(np.array(vel, dtype=float))
-        if self.pos.shape != (model.n, 3) or self.vel.shape != (model.n, 3):
-            raise ValueError(f"cable state must have shape ({model.n}, 3)")
-        self.t = float(t0)
+        self._start(model, pos, vel, t0, tension_limit_n)
         self.segment_lengths_m = np.full(model.n, model.cable.segment_length_m)
         self.mass_kg = np.array(model.mass_kg, dtype=float)
-        self.tension_limit_n = 20.0 * model.cable.breaking_tension_n if tension_limit_n is None else float(tension_limit_n)
         self.check_slack = bool(check_slack)
         self.tol_position = float(tol_position)
         self.tol_velocity_m_s = float(tol_velocity_m_s)

@@ -172,7 +172,17 @@ _STATUS = {
 
 
 class _Stepper:
-    """What both cable integrators share: the end of a step and the drogue's position."""
+    """What both cable integrators share: the start state, the end of a step and the drogue's position."""
+
+    def _start(self, model: CableModel, pos, vel, t0: float, tension_limit_n: float | None) -> None:
+        """The model, the node state (n, 3) checked, the clock and the tension limit (default 20x breaking)."""
+        self.model = model
+        self.pos = np.ascontiguousarray(np.array(pos, dtype=float))
+        self.vel = np.zeros_like(self.pos) if vel is None else np.ascontiguousarray(np.array(vel, dtype=float))
+        if self.pos.shape != (model.n, 3) or self.vel.shape != (model.n, 3):
+            raise ValueError(f"cable state must have shape ({model.n}, 3)")
+        self.t = float(t0)
+        self.tension_limit_n = 20.0 * model.cable.breaking_tension_n if tension_limit_n is None else float(tension_limit_n)
 
     def _finish(self, status: int, out: np.ndarray) -> np.ndarray:
         """Raise ``SimulationError`` for a failed step (``status`` of ``_STATUS``), else keep and
@@ -210,16 +220,10 @@ class CableIntegrator(_Stepper):
         tension_limit_n: float | None = None,
         check_slack: bool = True,
     ):
-        self.model = model
-        self.pos = np.ascontiguousarray(np.array(pos, dtype=float))
-        self.vel = np.zeros_like(self.pos) if vel is None else np.ascontiguousarray(np.array(vel, dtype=float))
-        if self.pos.shape != (model.n, 3) or self.vel.shape != (model.n, 3):
-            raise ValueError(f"cable state must have shape ({model.n}, 3)")
-        self.t = float(t0)
+        self._start(model, pos, vel, t0, tension_limit_n)
         limit = safety * model.cable.max_stable_step_s()
         self.substep_max_s = limit if dt_max is None else min(limit, float(dt_max))
         self.substep_s = self.substep_max_s
-        self.tension_limit_n = 20.0 * model.cable.breaking_tension_n if tension_limit_n is None else float(tension_limit_n)
         self.check_slack = bool(check_slack)
         self.tensions_n = np.zeros(model.n)
         self.top_force_n = np.zeros(3)

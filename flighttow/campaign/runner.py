@@ -88,3 +88,18 @@ def run_point(params: dict, out_dir: str | None = None, records=(), plots: bool 
     out["cpu_s"] = time.process_time() - c0
     out["worker"] = f"{socket.gethostname()}:{os.getpid()}"
     return out
+
+
+def _timing(key: str) -> bool:
+    """Keys that hold wall-clock times (the flight's, the station-keeping design's, its solves')."""
+    return "wall" in key or "realtime" in key or key in ("design_s", "solve_s")
+
+
+def deterministic_part(result):
+    """A run's result without what differs between two executions of one flight (wall times,
+    file paths): two runs of one point compare equal on it (flights are deterministic)."""
+    if isinstance(result, dict):
+        return {k: deterministic_part(v) for k, v in result.items() if not _timing(k) and k != "files"}
+    if isinstance(result, list):
+        return [deterministic_part(v) for v in result]
+    return result

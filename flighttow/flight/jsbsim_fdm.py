@@ -543,22 +543,20 @@ class JSBSimProbe:
         The integrators of the rigid body are set to none (``_FREEZE``) so the aircraft stays at
         the IC while engines and propellers run ``settle_s`` to their steady state at that speed.
         """
-        self._set_level_ic(altitude_m, airspeed_m_s, alpha_rad)
+        return self.held_thrust_at_throttle(altitude_m, airspeed_m_s, alpha_rad, 1.0, settle_s=settle_s, mixture=mixture)
+
+    @contextlib.contextmanager
+    def _rigid_body_held(self):
+        """Inside the block the rigid body's integrators are off (``_FREEZE``); restored after."""
         f = self.fdm
         saved = [f[p] for p in _FREEZE]
         for p in _FREEZE:
             f[p] = 0
-        for i in range(self.n_engines):
-            f[f"fcs/throttle-cmd-norm[{i}]"] = 1.0
-            f[f"fcs/mixture-cmd-norm[{i}]"] = mixture
         try:
-            for _ in range(int(round(settle_s / self.dt_s))):
-                f.run()
-            thrust = f["forces/fbx-prop-lbs"] * LBF
+            yield f
         finally:
             for p, v in zip(_FREEZE, saved):
                 f[p] = v
-        return thrust
 
     def vt_m_s(self) -> float:
         """Current true airspeed, m/s (to check that a held run stayed put)."""
@@ -581,14 +579,11 @@ class JSBSimProbe:
                      ("r-rad_sec", rates_b_rad_s[2])):
             f[f"ic/{k}"] = v
         f.run_ic()
-        saved = [f[p] for p in _FREEZE]
-        for p in _FREEZE:
-            f[p] = 0
-        f["fcs/elevator-cmd-norm"], f["fcs/aileron-cmd-norm"], f["fcs/rudder-cmd-norm"] = controls
-        f["fcs/pitch-trim-cmd-norm"] = f["fcs/roll-trim-cmd-norm"] = f["fcs/yaw-trim-cmd-norm"] = 0.0
-        for i in range(self.n_engines):
-            f[f"fcs/throttle-cmd-norm[{i}]"] = throttle
-        try:
+        with self._rigid_body_held():
+            f["fcs/elevator-cmd-norm"], f["fcs/aileron-cmd-norm"], f["fcs/rudder-cmd-norm"] = controls
+            f["fcs/pitch-trim-cmd-norm"] = f["fcs/roll-trim-cmd-norm"] = f["fcs/yaw-trim-cmd-norm"] = 0.0
+            for i in range(self.n_engines):
+                f[f"fcs/throttle-cmd-norm[{i}]"] = throttle
             for _ in range(max(1, int(round(settle_s / self.dt_s)))):
                 f.run()
             qs = f["aero/qbar-psf"] * f["metrics/Sw-sqft"]
@@ -599,26 +594,16 @@ class JSBSimProbe:
                    "cm": (f["moments/m-aero-lbsft"] + f["moments/m-prop-lbsft"]) / (qs * c),
                    "cn": (f["moments/n-aero-lbsft"] + f["moments/n-prop-lbsft"]) / (qs * b),
                    "alpha_rad": f["aero/alpha-rad"], "beta_rad": f["aero/beta-rad"]}
-        finally:
-            for p, v in zip(_FREEZE, saved):
-                f[p] = v
         return out
 
     def held_thrust_at_throttle(self, altitude_m: float, airspeed_m_s: float, alpha_rad: float, throttle: float,
                                 settle_s: float = 6.0, mixture: float = 1.0) -> float:
         """Thrust (N, body x) at ``throttle`` with the rigid body held (as ``held_full_throttle``)."""
         self._set_level_ic(altitude_m, airspeed_m_s, alpha_rad)
-        f = self.fdm
-        saved = [f[p] for p in _FREEZE]
-        for p in _FREEZE:
-            f[p] = 0
-        for i in range(self.n_engines):
-            f[f"fcs/throttle-cmd-norm[{i}]"] = throttle
-            f[f"fcs/mixture-cmd-norm[{i}]"] = mixture
-        try:
+        with self._rigid_body_held() as f:
+            for i in range(self.n_engines):
+                f[f"fcs/throttle-cmd-norm[{i}]"] = throttle
+                f[f"fcs/mixture-cmd-norm[{i}]"] = mixture
             for _ in range(int(round(settle_s / self.dt_s))):
                 f.run()
             return f["forces/fbx-prop-lbs"] * LBF
-        finally:
-            for p, v in zip(_FREEZE, saved):
-                f[p] = v

@@ -281,6 +281,14 @@ SETTLE_TOLERANCES = {
 """How much an orbit mean may change from the window's first whole orbit to its last before
 the window is called unsettled: (fraction of the mean, absolute floor in the quantity's unit)."""
 
+KICK_FIT_TIME_CONSTANTS = 10.0
+"""Least span of the kick's fit, in time constants of the least-damped mode (the light aircraft's 20 m kick
+fitted over 6.5 of them, a 600 s run, missed the decay rate by +15.9 %; over 10, 900 s, by -5.3 %)."""
+
+KICK_SETTLE_TIME_CONSTANTS = 5.0
+"""A kick's response is taken as gone after this many time constants (e^-5: 0.7 % left); the
+flight's averaging window starts then when two whole orbits remain (``mission._window_start``)."""
+
 
 def _orbit_series(rec, centre_enu_m, with_cable: bool) -> dict:
     """The per-sample series whose orbit means the settling check compares."""
@@ -346,12 +354,3 @@ def settling(rec, t_from_s: float, omega_rad_s: float, centre_enu_m, with_cable:
             need.append(kick["time_s"] + KICK_SETTLE_TIME_CONSTANTS * tau + 3.0 * period)
     return {"settled": not reasons, "orbits_in_window": k, "changes": changes, "reasons": reasons,
             "suggested_duration_s": float(math.ceil(max(need) / 10.0) * 10.0) if need else None}
-
-
-KICK_FIT_TIME_CONSTANTS = 10.0
-"""Least span of the kick's fit, in time constants of the least-damped mode (the light aircraft's 20 m kick
-fitted over 6.5 of them, a 600 s run, missed the decay rate by +15.9 %; over 10, 900 s, by -5.3 %)."""
-
-KICK_SETTLE_TIME_CONSTANTS = 5.0
-"""A kick's response is taken as gone after this many time constants (e^-5: 0.7 % left); the
-flight's averaging window starts then when two whole orbits remain (``mission._window_start``)."""
