@@ -75,7 +75,7 @@ _STATE_PROPERTIES = (
     "velocities/ecef-x-fps", "velocities/ecef-y-fps", "velocities/ecef-z-fps",
     "attitude/phi-rad", "attitude/theta-rad", "attitude/psi-rad", "aero/alpha-rad", "aero/beta-rad",
     "position/lat-geod-rad", "position/long-gc-rad", "velocities/p-rad_sec", "velocities/q-rad_sec",
-    "velocities/r-rad_sec", "velocities/vt-fps", "propulsion/engine/thrust-lbs", "position/geod-alt-ft",
+    "velocities/r-rad_sec", "velocities/vt-fps", "forces/fbx-prop-lbs", "position/geod-alt-ft",
 )
 """What ``state`` reads each control step, in its order (property nodes cached at load)."""
 
@@ -246,10 +246,34 @@ class JSBSimAircraft:
         if mixture is not None:  # an identified model: its best mixture, constant-speed propellers at fine pitch
             f["fcs/mixture-cmd-norm"] = float(mixture)
             f["fcs/advance-cmd-norm"] = 1.0
+        if getattr(self.airframe, "engine_kind", "turbine") != "turbine":
+            self._settle_propellers()
         self.set_tow_force_enu((0.0, 0.0, 0.0))
         self.set_tow_force_body((0.0, 0.0, 0.0))
         if wind_enu_m_s is not None:
             self.set_wind_enu(wind_enu_m_s)  # the full vector (run_ic set the horizontal part already)
+
+    def _settle_propellers(self) -> None:
+        """Propeller models: run engines, governors and propellers ``PROPELLER_SETTLE_S`` with the rigid body held.
+
+        JSBSim's engine start (``set-running``) marches the engines to a steady state in 0.5 s
+        steps at full throttle and leaves propeller speed and thrust far from the flight's
+        (up to 1e9 N for the orion's propellers); held at the initial state with the throttle
+        given, the FCS governor brings each propeller to its governed speed. The held rigid
+        body keeps its inertial position while the Earth turns under it (~3 km in 10 s), so
+        ``run_ic`` then puts it back at the initial state (engines and propellers keep their
+        speed) and the clock is set back to 0.
+        """
+        f = self.fdm
+        saved = [f[p] for p in _FREEZE]
+        for p in _FREEZE:
+            f[p] = 0
+        for _ in range(int(round(PROPELLER_SETTLE_S / self.dt_s))):
+            f.run()
+        for p, v in zip(_FREEZE, saved):
+            f[p] = v
+        f.run_ic()
+        f.set_sim_time(0.0)
 
     # ------------------------------------------------------------------ atmosphere
     def set_wind_enu(self, wind_enu_m_s) -> None:
@@ -422,7 +446,7 @@ class JSBSimAircraft:
             beta_rad=beta,
             airspeed_m_s=vt * FT,
             bank_wind_rad=wind_axis_bank(c_ned_b, alpha, beta),
-            thrust_n=thrust * LBF,
+            thrust_n=thrust * LBF,  # all engines' propulsive force along body x
             c_enu_b=c_enu_b,
             altitude_m=alt * FT,
         )
@@ -478,6 +502,8 @@ def quiet_stdout():
         os.close(null)
 
 
+PROPELLER_SETTLE_S = 10.0
+"""Seconds the propeller models' engines run with the rigid body held before a flight starts."""
 _FREEZE = ("simulation/integrator/rate/rotational", "simulation/integrator/rate/translational",
            "simulation/integrator/position/rotational", "simulation/integrator/position/translational")
 """JSBSim's integrator selectors; 0 (eNone) holds the rigid body while the engines keep running."""
@@ -558,11 +584,27 @@ class JSBSimProbe:
             with quiet_stdout():
                 self.fdm.do_trim(1)
         except Exception:  # TrimFailureError, or another JSBSim error from a diverging trim
-            return None
+            return self._held_level_trim(altitude_m, airspeed_m_s)
         out = self._aero()
         if not all(math.isfinite(v) for v in out.values()):
             return None
         return out
+
+    def _held_level_trim(self, altitude_m: float, airspeed_m_s: float) -> dict | None:
+        """Fallback when ``do_trim`` fails: the held-body trim (constant-speed propellers; ``held_trim``)."""
+        from .held_trim import held_level_trim
+
+        try:
+            self.fdm["propulsion/engine[0]/propeller-rpm"]
+        except KeyError:  # no propeller: do_trim's failure stands
+            return None
+        guess = getattr(self, "_held_guess", (0.1, 0.0, 0.7, 0.0, 0.0, 0.0))
+        tr = held_level_trim(self, altitude_m, airspeed_m_s, x0=guess, iterations=8)
+        if not tr.converged:
+            return None
+        self._held_guess = (tr.alpha_rad, tr.lateral_rad, tr.throttle, tr.elevator, tr.aileron, tr.rudder)
+        out = self._aero() | {"throttle": tr.throttle, "elevator": tr.elevator}
+        return out if all(math.isfinite(v) for v in out.values()) else None
 
     def held_full_throttle(self, altitude_m: float, airspeed_m_s: float, alpha_rad: float,
                            settle_s: float = 10.0, mixture: float = 1.0) -> float:
