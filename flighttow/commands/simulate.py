@@ -33,6 +33,15 @@ orbits_in_window, changes (last minus first whole orbit's mean of each quantity)
 suggested_duration_s}: a window that has not settled is flagged in the table with the run
 length that would settle it (flighttow.flight.steady.settling).
 
+Calm air with the cable: ``steady.drogue_radius_m.flown`` is the radius of the drogue's circle
+about its own centre (its mean over each revolution, flighttow.flight.orbit_centre), the quantity
+the equilibrium predicts; ``drogue`` {target_altitude_m, towpoint_orbit_radius_m,
+offset_from_centre_m (mean position from the target), excursion_radius_m, radius_about_target_m,
+circle_radius_m, radius_about_flown_centre_m, towpoint_radius_about_flown_centre_m,
+flown_centre_offset_mean_m/_max_m (the orbit actually flown: its centre from the target, the GPS's
+error), centre_lag_mean_m/_max_m (the drogue circle's centre from the flown centre),
+centre_offset_mean_m/_max_m (the drogue circle's centre from the target)}.
+
 Records as the flight runs: the tlog and the MAVLink stream as it goes; ``flight_partial.npz``
 (the record so far) and the rrd of it every 30 s of wall time (FLIGHTTOW_CHECKPOINT_S).
 Interruption (Ctrl-C, SIGTERM, SIGHUP): the flight stops, both are written once more, the tlog
@@ -170,6 +179,11 @@ def _drogue_lines(res: dict) -> list[str]:
         extra = f" ({d['offset_downwind_m']:+.2f} m downwind, {d['offset_crosswind_m']:+.2f} m crosswind)"
     lines.append(f"  drogue: mean offset from the orbit centre {d['offset_from_centre_m']:.2f} m{extra}, "
                  f"excursion radius {d['excursion_radius_m']:.2f} m{tgt}")
+    if "circle_radius_m" in d:
+        lines.append(f"  drogue circle {d['circle_radius_m']:.2f} m about its own centre ({d['radius_about_target_m']:.2f} m "
+                     f"about the target); flown orbit's centre {d['flown_centre_offset_mean_m']:.2f} m from the target "
+                     f"(max {d['flown_centre_offset_max_m']:.2f}), drogue circle's centre {d['centre_offset_mean_m']:.2f} m "
+                     f"(max {d['centre_offset_max_m']:.2f})")
     if "station_keeping" in res:
         lines.append(f"  drogue: mean {d['offset_from_target_m']:.2f} m from the target, mean altitude {d['altitude_mean_m']:.2f} m "
                      f"(target {d['target_altitude_m']:g} m), altitude range {d['altitude_range_m']:.1f} m")

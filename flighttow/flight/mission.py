@@ -891,7 +891,7 @@ def _fly_mission(mission: Mission, *, progress=None, log=None) -> MissionResult:
             cable, drogue, res.drogue["towpoint_orbit_radius_m"], sv["omega_rad_s"], eq.drogue_altitude_m)
         res.kick = compare_kick(rec, load, eqk, m.kick_m)
     res.settling = settling(rec, t_from, cmd.omega_rad_s, (cmd if keeper is None else keeper.cmd).centre_enu_m,
-                            m.cable, start=res.start, kick=res.kick)
+                            m.cable, start=res.start, kick=res.kick, drogue_circle_radius=m.cable and not m.windy)
     plots = _predict_and_plot(m, rec, rec_path, res, cmd, comp, keeper)
     res.records = res_records
     res.wall_s = wall

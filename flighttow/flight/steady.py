@@ -14,6 +14,14 @@ models and not the autopilot's tracking):
   level coordinated turn (beta = 0) follows from sin theta = sin a cos mu,
   cos phi = cos a cos mu / cos theta.
 
+The flown drogue radius in calm air is the radius of the drogue's circle about its own centre
+(its mean over each revolution, ``orbit_centre.drogue_circle``), not about the commanded centre:
+on a GPS the orbit actually flown is centred off the target by the GPS's slowly varying error,
+and the drogue's circle moves with it (a 1.75 m circle measured about the target read +18.6 %
+on the light aircraft's default GPS). The ``drogue`` summary reports beside it the radius about
+the target (``radius_about_target_m``) and about the flown centre, and how far the flown centre
+and the drogue circle's centre lie from the target (the GPS's error, as the user sees it).
+
 In wind the orbit has no steady state (``wind_summary``): the flown means are reported without
 predictions, with the aircraft's tracking ranges and the drogue's mean offset, excursion radius
 (radius of the circle about its mean that contains its path) and drift (least-squares velocity
@@ -30,6 +38,7 @@ import math
 import numpy as np
 
 from ..specs import AircraftSpec
+from .orbit_centre import drogue_circle, drogue_circle_radius_series
 
 
 def coordinated_roll_rad(bank_rad: float, alpha_rad: float) -> float:
@@ -66,7 +75,7 @@ def last_whole_orbits(t_s, omega_rad_s: float, t_from_s: float) -> float:
 
 
 def cable_steady(rec, sel, centre) -> dict:
-    """Flown drogue radius (about the commanded centre), altitude and their spread over ``sel``."""
+    """Flown drogue radius (about ``centre``, the commanded one), altitude and their spread over ``sel``."""
     d = rec.drogue_enu_m[sel]
     rd = np.hypot(d[:, 0] - centre[0], d[:, 1] - centre[1])
     mean_xy = d[:, :2].mean(axis=0) - np.asarray(centre[:2])
@@ -89,6 +98,20 @@ def orbit_rows(sv: dict, cmd) -> dict:
     }
 
 
+def circle_summary(circle: dict) -> dict:
+    """The ``drogue`` summary's keys from ``orbit_centre.drogue_circle``: ``circle_radius_m`` (the table's
+    flown drogue radius), ``radius_about_flown_centre_m``, ``towpoint_radius_about_flown_centre_m``,
+    ``flown_centre_offset_{mean,max}_m`` (flown centre from the target), ``centre_lag_{mean,max}_m``
+    (drogue circle's centre from the flown centre), ``centre_offset_{mean,max}_m`` (from the target)."""
+    out = {"circle_radius_m": circle["drogue_radius_m"],
+           "radius_about_flown_centre_m": circle["drogue_radius_about_flown_centre_m"],
+           "towpoint_radius_about_flown_centre_m": circle["towpoint_radius_m"]}
+    for k in ("flown_centre_offset", "drogue_centre_lag", "drogue_centre_offset"):
+        for s in ("mean", "max"):
+            out[f"{k.removeprefix('drogue_')}_{s}_m"] = circle[f"{k}_{s}_m"]
+    return out
+
+
 def calm_predictions(ac: AircraftSpec, rec, sv: dict, t_from: float, cmd, cable, drogue, eq_start, target_altitude_m):
     """Calm air with the cable: the rows predicted at the flown orbit, and the drogue summary.
 
@@ -103,15 +126,20 @@ def calm_predictions(ac: AircraftSpec, rec, sv: dict, t_from: float, cmd, cable,
     shift = float(np.mean(tp[:, 2])) - eqf.towpoint_altitude_m
     rows, tt = steady_table(ac, sv, eqf.tension_rot_n)
     cs = cable_steady(rec, sel, cmd.centre_enu_m)
+    circle = drogue_circle(rec.towpoint_enu_m, rec.drogue_enu_m, cmd.centre_enu_m, sel)
     rows["tow_tension_n"] = {"flown": sv["tow_tension_n"], "predicted": eqf.top_tension_n}
-    rows["drogue_radius_m"] = {"flown": cs["drogue_radius_m"], "predicted": eqf.drogue_radius_m}
+    rows["drogue_radius_m"] = {"flown": cs["drogue_radius_m"] if circle is None else circle["drogue_radius_m"],
+                               "predicted": eqf.drogue_radius_m}
     rows["drogue_altitude_m"] = {"flown": cs["drogue_altitude_m"], "predicted": eqf.drogue_altitude_m + shift}
     drogue_summary = {
         "target_altitude_m": target_altitude_m,
         "towpoint_orbit_radius_m": r_tp,
         "offset_from_centre_m": cs["drogue_offset_m"],
         "excursion_radius_m": cs["drogue_excursion_radius_m"],
+        "radius_about_target_m": cs["drogue_radius_m"],
     }
+    if circle is not None:  # the flown centre, the drogue's circle about its own centre (flight.orbit_centre)
+        drogue_summary.update(circle_summary(circle))
     return rows, drogue_summary, eqf, tt
 
 
@@ -292,8 +320,9 @@ KICK_SETTLE_TIME_CONSTANTS = 5.0
 flight's averaging window starts then when two whole orbits remain (``mission._window_start``)."""
 
 
-def _orbit_series(rec, centre_enu_m, with_cable: bool) -> dict:
-    """The per-sample series whose orbit means the settling check compares."""
+def _orbit_series(rec, centre_enu_m, with_cable: bool, drogue_circle_radius: bool = False) -> dict:
+    """The per-sample series whose orbit means the settling check compares (the drogue's radius about
+    the centre, or with ``drogue_circle_radius`` about its own revolution mean: ``orbit_centre``)."""
     c = np.asarray(centre_enu_m, dtype=float)
     p = rec.pos_enu_m
     out = {"orbit_radius_m": np.hypot(p[:, 0] - c[0], p[:, 1] - c[1]), "altitude_m": p[:, 2],
@@ -301,17 +330,19 @@ def _orbit_series(rec, centre_enu_m, with_cable: bool) -> dict:
     if with_cable:
         d = rec.drogue_enu_m
         out["tow_tension_n"] = np.linalg.norm(rec.tow_force_enu_n, axis=1)
-        out["drogue_radius_m"] = np.hypot(d[:, 0] - c[0], d[:, 1] - c[1])
+        rd = drogue_circle_radius_series(rec.towpoint_enu_m, d, c) if drogue_circle_radius else None
+        out["drogue_radius_m"] = np.hypot(d[:, 0] - c[0], d[:, 1] - c[1]) if rd is None else rd
         out["drogue_altitude_m"] = d[:, 2]
     return out
 
 
 def settling(rec, t_from_s: float, omega_rad_s: float, centre_enu_m, with_cable: bool, start: dict | None = None,
-             kick: dict | None = None) -> dict:
+             kick: dict | None = None, drogue_circle_radius: bool = False) -> dict:
     """Whether the averaging window has settled, and how long a run would need if not.
 
     Compares each quantity's mean over the window's first whole orbit with its last
-    (``SETTLE_TOLERANCES``); fewer than two whole orbits cannot show it. A straight start has
+    (``SETTLE_TOLERANCES``; the drogue's radius about ``centre_enu_m``, or with ``drogue_circle_radius``
+    about its own revolution mean, as the calm table reports it); fewer than two whole orbits cannot show it. A straight start has
     settled when its tension and drogue settling times (``straight_start_summary``) lie before
     the window; a kick's fit needs at least ``KICK_FIT_TIME_CONSTANTS`` time constants of the
     least-damped mode after its skipped first quarter. ``suggested_duration_s``: a run that
@@ -327,7 +358,7 @@ def settling(rec, t_from_s: float, omega_rad_s: float, centre_enu_m, with_cable:
     else:
         first = (rec.t_s >= t_from_s) & (rec.t_s < t_from_s + period)
         last = rec.t_s >= t_end - period
-        for q, x in _orbit_series(rec, centre_enu_m, with_cable).items():
+        for q, x in _orbit_series(rec, centre_enu_m, with_cable, drogue_circle_radius).items():
             a, b = float(np.mean(x[first])), float(np.mean(x[last]))
             rel, floor = SETTLE_TOLERANCES[q]
             changes[q] = b - a
