@@ -126,7 +126,7 @@ def calm_predictions(ac: AircraftSpec, rec, sv: dict, t_from: float, cmd, cable,
     shift = float(np.mean(tp[:, 2])) - eqf.towpoint_altitude_m
     rows, tt = steady_table(ac, sv, eqf.tension_rot_n)
     cs = cable_steady(rec, sel, cmd.centre_enu_m)
-    circle = drogue_circle(rec.towpoint_enu_m, rec.drogue_enu_m, cmd.centre_enu_m, sel)
+    circle = drogue_circle(rec.t_s, rec.towpoint_enu_m, rec.drogue_enu_m, cmd.centre_enu_m, sel)
     rows["tow_tension_n"] = {"flown": sv["tow_tension_n"], "predicted": eqf.top_tension_n}
     rows["drogue_radius_m"] = {"flown": cs["drogue_radius_m"] if circle is None else circle["drogue_radius_m"],
                                "predicted": eqf.drogue_radius_m}
@@ -330,7 +330,7 @@ def _orbit_series(rec, centre_enu_m, with_cable: bool, drogue_circle_radius: boo
     if with_cable:
         d = rec.drogue_enu_m
         out["tow_tension_n"] = np.linalg.norm(rec.tow_force_enu_n, axis=1)
-        rd = drogue_circle_radius_series(rec.towpoint_enu_m, d, c) if drogue_circle_radius else None
+        rd = drogue_circle_radius_series(rec.t_s, rec.towpoint_enu_m, d, c) if drogue_circle_radius else None
         out["drogue_radius_m"] = np.hypot(d[:, 0] - c[0], d[:, 1] - c[1]) if rd is None else rd
         out["drogue_altitude_m"] = d[:, 2]
     return out
