@@ -7,7 +7,15 @@ dominated after the faster modes die out by the least-damped pair lambda = sigma
 We fit the complex signal z(t) = (x + i y)_rot - mean over the last stretch with
     z(t) = a exp((sigma + i w) (t - t0)) + b exp((sigma + i w') (t - t0))
 by nonlinear least squares on [t_kick + T_skip, t_end] (T_skip = 1/4 of the window, letting the
-faster modes decay), starting from the least-damped eigenvalue's frequency. Compared: sigma
+faster modes decay), starting from the least-damped eigenvalue's frequency.
+
+On the sensors the GPS's slowly varying error moves the orbit's centre by metres over minutes and
+the drogue follows it through the same slow mode (a drift at the orbit frequency in the rotating
+frame: a fit of the drogue's position there found +0.0016 1/s against -0.0160 predicted). The
+sensors' noise does not depend on the state (``flight.sensors``: seeded streams), so the flight
+is flown twice, with and without the kick (``compare_kick(reference=...)``), and the response
+fitted is the drogue's displacement from the unkicked twin's at the same times: what the GPS
+drift does to both cancels, to first order in the kick. Compared: sigma
 with Re(lambda_1) omega (dimensional, 1/s) and w with Im(lambda_1) omega. lambda_1 is the
 least-damped mode below half the top axial frequency, c / L_s: the centred lumping's zig-zag
 axial modes near 2 c / L_s (node-to-node alternation, which the segment-mean drag does not damp)
@@ -21,11 +29,16 @@ import numpy as np
 from scipy.optimize import least_squares
 
 
-def drogue_rotating(rec):
-    """(t, z) with z the drogue's horizontal position (complex, x + i y) in the rotating frame."""
+def drogue_rotating(rec, reference=None):
+    """(t, z) with z the drogue's horizontal position (complex, x + i y) in the rotating frame; with a
+    ``reference`` record (the unkicked twin on the same sensor noise), of the drogue's displacement from
+    the twin's drogue at the same times."""
     c = np.asarray(rec.commanded["centre_enu_m"], dtype=float)
     p = rec.pos_enu_m[:, :2] - c
     d = rec.drogue_enu_m[:, :2] - c
+    if reference is not None:
+        d = rec.drogue_enu_m[:, :2] - np.stack([np.interp(rec.t_s, reference.t_s, reference.drogue_enu_m[:, k])
+                                                for k in range(2)], axis=1)
     theta = np.unwrap(np.arctan2(p[:, 1], p[:, 0]))
     z = (d[:, 0] + 1j * d[:, 1]) * np.exp(-1j * theta)
     return rec.t_s, z
@@ -55,8 +68,9 @@ def fit_decay(t, z, sigma0: float, w0: float):
     return float(s), float(abs(w)), float(np.sqrt(2 * best.cost / len(t)) / max(amp, 1e-12))
 
 
-def compare_kick(rec, load, eq, kick_m: float) -> dict:
-    """Fit the post-kick drogue response in ``rec`` and compare with the stability of ``eq``."""
+def compare_kick(rec, load, eq, kick_m: float, reference=None) -> dict:
+    """Fit the post-kick drogue response in ``rec`` and compare with the stability of ``eq``; with the
+    unkicked twin's record ``reference``, the response is the drogue's displacement from the twin's."""
     from ..stability import stability_of
 
     st = stability_of(eq, n_modes=60)
@@ -67,7 +81,7 @@ def compare_kick(rec, load, eq, kick_m: float) -> dict:
     t_kick = load.kicked_at_s
     if t_kick is None:
         raise ValueError("kick: the kick time is after the end of the flight")
-    t, z = drogue_rotating(rec)
+    t, z = drogue_rotating(rec, reference)
     span = t[-1] - t_kick
     sel = t >= t_kick + 0.25 * span
     sigma, freq, rel_rms = fit_decay(t[sel], z[sel], lam.real, lam.imag)
@@ -84,4 +98,5 @@ def compare_kick(rec, load, eq, kick_m: float) -> dict:
         "decay_rate_rel_error": float(sigma / lam.real - 1.0),
         "time_constant_s": float(-1.0 / lam.real),
         "second_mode_nd": [float(modes[1].eigenvalue_nd.real), float(modes[1].eigenvalue_nd.imag)] if len(modes) > 1 else None,
+        "response": "displacement from the unkicked twin flight" if reference is not None else "drogue position",
     }

@@ -730,6 +730,16 @@ def _fly(m: Mission, setup, load, progress, schedule=None, settings=None):
     return _attach_nodes(rec, load, m.cable), ({} if sink is None else sink.close())
 
 
+def _unkicked_twin(m: Mission, setup, eq, steq):
+    """On the sensors, the same flight without the kick (same seeds, no records; ``flight.kick``), else None."""
+    if m.ideal_sensors:
+        return None
+    from .cosim import fly
+
+    twin, _ = _tow_load(replace(m, kick_m=0.0), setup, eq, steq)
+    return fly(setup, twin, progress=False)
+
+
 def _window_start(m: Mission, rec, setup, kick_time_s=None, eq=None) -> float:
     """Start of the averaging window: after two orbits (at most half the run), the second half in
     wind (the start is the calm state), the roll-in and descent after a straight start; after a
@@ -889,7 +899,7 @@ def _fly_mission(mission: Mission, *, progress=None, log=None) -> MissionResult:
 
         eqk = res.equilibrium if not m.windy else solve_equilibrium(
             cable, drogue, res.drogue["towpoint_orbit_radius_m"], sv["omega_rad_s"], eq.drogue_altitude_m)
-        res.kick = compare_kick(rec, load, eqk, m.kick_m)
+        res.kick = compare_kick(rec, load, eqk, m.kick_m, reference=_unkicked_twin(m, setup, eq, steq))
     res.settling = settling(rec, t_from, cmd.omega_rad_s, (cmd if keeper is None else keeper.cmd).centre_enu_m,
                             m.cable, start=res.start, kick=res.kick, drogue_circle_radius=m.cable and not m.windy)
     plots = _predict_and_plot(m, rec, rec_path, res, cmd, comp, keeper)
