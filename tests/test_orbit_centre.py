@@ -95,3 +95,36 @@ def test_series_and_short_record():
     short = T < 20.0  # under one revolution (26.7 s)
     assert drogue_circle(T[short], tp[short], d[short], (0.0, 0.0)) is None
     assert drogue_circle_radius_series(T[short], tp[short], d[short], (0.0, 0.0)) is None
+
+
+def test_kick_fit_on_the_twin_difference_cancels_a_drifting_centre():
+    """flight.kick on synthetic records: a drogue whose centre drifts like the GPS's error at the orbit frequency
+    in the rotating frame, plus a decaying rotating mode of known sigma and w. Fitted on the drogue's position the
+    drift spoils the decay rate; on the displacement from an unkicked twin (the same drift) it is recovered.
+    (Independent truth: the mode's sigma, w set in closed form.)"""
+    from types import SimpleNamespace
+
+    from flighttow.flight.kick import drogue_rotating, fit_decay
+
+    sigma, w = -0.016, 0.2317
+    t = np.arange(0.0, 900.0, 0.1)
+    e = 2.5 * np.stack([np.sin(2 * math.pi * t / 410.0 + 0.3), np.cos(2 * math.pi * t / 730.0)], axis=1)
+    theta = OMEGA * t
+    u = np.stack([np.cos(theta), np.sin(theta)], axis=1)
+    base = e + R_D_M * np.stack([np.cos(theta - 2.0), np.sin(theta - 2.0)], axis=1)
+    mode = 6.0 * np.exp((sigma + 1j * w) * t) * np.exp(1j * theta)  # rotating-frame mode, seen inertially
+    kicked = base + np.stack([mode.real, mode.imag], axis=1)
+
+    def rec(d):
+        z3 = np.zeros((len(t), 1))
+        return SimpleNamespace(t_s=t, pos_enu_m=np.hstack([R_M * u, z3]), drogue_enu_m=np.hstack([d, z3]),
+                               commanded={"centre_enu_m": [0.0, 0.0]})
+
+    sel = t >= 200.0
+    _, z_twin = drogue_rotating(rec(kicked), rec(base))
+    s_twin, _, rms_twin = fit_decay(t[sel], z_twin[sel], -0.012, 0.23)
+    # (one mode only: the fit's second term is free, so its first term's frequency is not compared)
+    assert s_twin == pytest.approx(sigma, rel=0.01) and rms_twin < 0.01
+    _, z_alone = drogue_rotating(rec(kicked))
+    s_alone, _, _ = fit_decay(t[sel], z_alone[sel], -0.012, 0.23)
+    assert abs(s_alone / sigma - 1.0) > 0.15
