@@ -447,7 +447,8 @@ def register(sub):
     p.add_argument("--node-rate", type=float, default=1.0, metavar="HZ", help="rate at which cable node positions are recorded in flight.npz, [0, 100] Hz (with --rrd at least --cable-rate)")
     p.add_argument("--kick", type=float, default=0.0, metavar="M",
                    help="displace the drogue by M metres, in [0, 1000] (lower third of the cable, tapering) once settled and "
-                        "fit the decay against the least-damped eigenvalues")
+                        "fit the decay against the least-damped eigenvalues (on the sensors the flight is flown twice, the second "
+                        "without the kick, and the fit is on the drogue's displacement from that twin: the GPS drift cancels)")
     p.add_argument("--kick-time", type=float, default=None, metavar="S", help="time of the kick (default two orbits, at most 30 %% of the run)")
     p.add_argument("--limit-margin", type=float, default=0.05, metavar="F",
                    help="fraction by which every aircraft limit is shrunk for the default orbit (0..0.5)")
