@@ -144,9 +144,13 @@ def test_delivery_releases_on_the_ground(tmp_path):
 def test_altitude_hold_moves_the_length_by_the_equilibrium_gain(tmp_path):
     """A 5 m step of the drogue altitude with tau 8 s: at the end (7 tau later) the drogue is within
     0.15 m of the command and the length out has changed by 5 m / s, s = dz/dL of the equilibrium
-    solved at L +- 30 m (a second method: the flown cable against the static equilibria)."""
+    solved at L +- 30 m (a second method: the flown cable against the static equilibria).
+
+    On the truth (``ideal_sensors``): the law's gain is under test. On the default sensors the
+    aircraft's own altitude wanders by about a metre (baro and GPS drift, tens of seconds), which
+    the hold at tau 8 s follows late: the drogue reads 4.45-5.83 m from 20 s to 60 s there."""
     m = Mission(aircraft="light", duration_s=60.0, masses=40, drogue_altitude_steps=((0.0, 0.0), (2.0, 5.0)),
-                hold_tau_s=8.0, out_dir=str(tmp_path), plots=False)
+                hold_tau_s=8.0, ideal_sensors=True, out_dir=str(tmp_path), plots=False)
     res = fly_mission(m, progress=False)
     d = res.as_dict()
     s = d["altitude_hold"]["sensitivity"]
