@@ -32,7 +32,11 @@ def _cache(tmp_path, monkeypatch):
 @pytest.mark.parametrize("name", ("orion", "light", "fighter"))
 def test_builtins_identified_as_foreign_give_back_their_presets(name):
     ac = AIRCRAFT[name]
-    ident = identify(name, ROOT_DIR, altitude_m=ALTITUDE_M[name])
+    # a propeller's thrust power varies with speed (its efficiency eta(J)): the preset's P_max holds
+    # at the design orbit's airspeed (powerplant_gen's sizing point), so that is where it is measured
+    fr = AIRFRAMES[name]
+    v_design = fr.design_airspeed_m_s if fr.engine_kind != "turbine" else None
+    ident = identify(name, ROOT_DIR, altitude_m=ALTITUDE_M[name], airspeed_m_s=v_design)
     p = {k: v.value for k, v in ident.params.items()}
     assert ident.power_limited == ac.power_limited
     assert p["mass_kg"] == pytest.approx(ac.mass_kg, rel=1e-6)

@@ -32,8 +32,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..units import FT, LBF
+from .jsbsim_fdm import run_ic_keeping_engines
 
-SETTLE_S = 4.0
+SETTLE_S = 2.0
+SETTLE_MAX_S = 40.0
+CHUNK_S = 0.5
+SETTLED = 2e-6
 STEP = np.array([1e-3, 1e-3, 2e-3, 2e-3, 2e-3, 2e-3])
 ACCELS = ("accelerations/udot-ft_sec2", "accelerations/vdot-ft_sec2", "accelerations/wdot-ft_sec2",
           "accelerations/pdot-rad_sec2", "accelerations/qdot-rad_sec2", "accelerations/rdot-rad_sec2")
@@ -77,17 +81,27 @@ def _residual(probe, h_m: float, v_m_s: float, x, half_span_m: float, psidot: fl
     alpha, lat, thr, de, da, dr = (float(c) for c in x)
     beta, phi = (lat, 0.0) if psidot == 0.0 else (0.0, lat)
     _set_state(f, h_m, v_m_s, alpha, beta, phi, psidot)
-    f.run_ic()
+    run_ic_keeping_engines(f)
     with probe._rigid_body_held():
         f["fcs/elevator-cmd-norm"], f["fcs/aileron-cmd-norm"], f["fcs/rudder-cmd-norm"] = de, da, dr
         f["fcs/pitch-trim-cmd-norm"] = f["fcs/roll-trim-cmd-norm"] = f["fcs/yaw-trim-cmd-norm"] = 0.0
         f["fcs/throttle-cmd-norm"] = thr
-        for _ in range(int(round(SETTLE_S / probe.dt_s))):
+        return _settled_accelerations(f, probe.dt_s, half_span_m)
+
+
+def _settled_accelerations(f, dt_s: float, half_span_m: float) -> np.ndarray:
+    """The held run's residual once it has settled (module docstring): chunks of ``CHUNK_S``."""
+    prev, t = None, 0.0
+    while True:
+        for _ in range(int(round(CHUNK_S / dt_s))):
             f.run()
+        t += CHUNK_S
         acc = np.array([f[p] for p in ACCELS])
-    acc[:3] *= FT
-    acc[3:] *= half_span_m
-    return acc
+        acc[:3] *= FT
+        acc[3:] *= half_span_m
+        if t >= SETTLE_S and (t >= SETTLE_MAX_S or np.max(np.abs(acc - prev)) < SETTLED):
+            return acc
+        prev = acc
 
 
 def held_level_trim(probe, altitude_m: float, airspeed_m_s: float, x0=(0.1, 0.0, 0.7, 0.0, 0.0, 0.0),
@@ -99,7 +113,11 @@ def held_level_trim(probe, altitude_m: float, airspeed_m_s: float, x0=(0.1, 0.0,
     """
     f = probe.fdm
     half_span = 0.5 * f["metrics/bw-ft"] * FT
-    probe._set_level_ic(altitude_m, airspeed_m_s, x0[0])  # engines started
+    if not all(f[f"propulsion/engine[{i}]/set-running"] for i in range(probe.n_engines)):
+        mixtures = [f[f"fcs/mixture-cmd-norm[{i}]"] for i in range(probe.n_engines)]
+        probe._set_level_ic(altitude_m, airspeed_m_s, x0[0])  # engines started (once: a restart marches them)
+        for i, m in enumerate(mixtures):
+            f[f"fcs/mixture-cmd-norm[{i}]"] = m
     x = np.array(x0, dtype=float)
     r = _residual(probe, altitude_m, airspeed_m_s, x, half_span, turn_rate_rad_s)
     for _ in range(iterations):

@@ -13,7 +13,9 @@ model flighttow did not write, they are measured from JSBSim at the orbit's alti
   included, as the aircraft flies);
 * lift curve: least squares line C_L = C_L_alpha (alpha - alpha_0) over the linear range,
   grown from the lowest 60 % of the trimmed C_L while every point lies within 2 %
-  (``LINEAR_TOL``) of the line (its end is reported as ``cl_linear_end``); the usable C_Lmax
+  (``LINEAR_TOL``) of the line and the local slope between neighbouring trims stays above
+  93 % of the line's (``SLOPE_BREAK``: a rounded stall stays within 2 % of the line for a while
+  past its break); its end is reported as ``cl_linear_end``; the usable C_Lmax
   is the largest trimmed C_L before the local slope between neighbouring trims falls below
   half the linear slope (the stall's onset), the peak C_L the largest trimmed at all;
 * polar: least squares C_D = C_D0 + K C_L^2 over the trims up to the usable C_Lmax;
@@ -21,8 +23,13 @@ model flighttow did not write, they are measured from JSBSim at the orbit's alti
   rigid body held at (h, V, alpha) level while the engines run 10 s to steady state, at five
   speeds from 1.2 to 1.8 times the 1-g speed of the usable C_Lmax (the orbit speeds, a steep
   turn at C_L <= C_Lmax). Both a constant thrust power P = F_t V and a constant thrust T are
-  fitted; the smaller relative rms residual decides whether the aircraft is power- or
-  thrust-limited (a turbine on a propeller-like schedule, a piston and propeller, a jet).
+  fitted. An aircraft whose every engine drives a JSBSim propeller is power-limited (its engines
+  deliver shaft power, T = eta P_shaft / V); otherwise the smaller relative rms residual decides
+  (a turbine on a propeller-like schedule, a jet). A propeller's thrust power is not constant
+  with speed (its efficiency eta(J) falls at low advance ratio, where the blade reaches its
+  pitch stop: the orion gives 9.3 MW at 71 m/s, 14.7 MW at 107 m/s), so when the caller knows
+  the orbit's airspeed (``airspeed_m_s``) the value is the full-throttle one at that speed and
+  the band's spread is its residual.
 
 Every parameter carries ``fit_residual``: the rms deviation of the data from the fit (absolute
 for C_L and C_D, relative for thrust or power) and the range it was fitted over. Results are
@@ -50,10 +57,11 @@ from ..specs import AircraftSpec
 from ..units import G0
 from .jsbsim_fdm import JSBSimProbe
 
-IDENTIFY_VERSION = 3
+IDENTIFY_VERSION = 4
 """Bumped whenever the method changes, so stale cache entries are not reused."""
 TRIM_CL = tuple(np.round(np.arange(0.10, 2.4001, 0.05), 4))
 LINEAR_TOL = 0.02
+SLOPE_BREAK = 0.93
 MIXTURES = (1.0, 0.9, 0.8, 0.7, 0.6, 0.5)
 SPEED_BAND = (1.2, 1.8)
 
@@ -127,6 +135,13 @@ def fit_lift_curve(alpha_rad, cl):
             break
         n = k
     slope, icpt, res = _line_fit(a[:n], c[:n])
+    # the line also ends where the local slope between neighbouring trims drops (a rounded stall can
+    # stay within LINEAR_TOL of the line well past its break)
+    n0 = max(3, int(np.sum(c <= 0.6 * c.max())))
+    k = next((k for k in range(n0, n) if (c[k] - c[k - 1]) < SLOPE_BREAK * slope * (a[k] - a[k - 1])), n)
+    if k < n:
+        n = k
+        slope, icpt, res = _line_fit(a[:n], c[:n])
     # usable maximum: last trim before the local slope falls below half the linear one (or alpha turns back)
     u = n
     while u < len(c) and (a[u] - a[u - 1]) > 0 and (c[u] - c[u - 1]) / (a[u] - a[u - 1]) >= 0.5 * slope:
@@ -169,14 +184,15 @@ def _best_mixture(probe: JSBSimProbe, h: float, v: float) -> float:
     return mix
 
 
-def _propulsion(probe, h, v_s, lift, weight_n, area_m2, mixture):
-    rho = float(isa(h)[2])
+def _full_throttle_thrust(probe, h, v, lift, weight_n, area_m2, mixture) -> float:
+    cl = weight_n / (0.5 * float(isa(h)[2]) * v * v * area_m2)
+    return probe.held_full_throttle(h, float(v), lift["alpha0"] + cl / lift["cl_alpha"], mixture=mixture)
+
+
+def _propulsion(probe, h, v_s, lift, weight_n, area_m2, mixture, airspeed_m_s=None):
     speeds = np.linspace(SPEED_BAND[0] * v_s, SPEED_BAND[1] * v_s, 5)
-    samples = []
-    for v in speeds:
-        cl = weight_n / (0.5 * rho * v * v * area_m2)
-        alpha = lift["alpha0"] + cl / lift["cl_alpha"]
-        samples.append({"airspeed_m_s": float(v), "thrust_n": probe.held_full_throttle(h, float(v), alpha, mixture=mixture)})
+    samples = [{"airspeed_m_s": float(v), "thrust_n": _full_throttle_thrust(probe, h, v, lift, weight_n, area_m2, mixture)}
+               for v in speeds]
     t = np.array([s["thrust_n"] for s in samples])
     p = t * speeds
     rel_p = float(np.sqrt(np.mean((p / p.mean() - 1.0) ** 2))) if p.mean() > 0 else math.inf
@@ -184,14 +200,24 @@ def _propulsion(probe, h, v_s, lift, weight_n, area_m2, mixture):
     over = f"{speeds[0]:.1f}-{speeds[-1]:.1f} m/s at {h:.0f} m, full throttle"
     if t.max() <= 0:
         raise ValueError("no thrust at full throttle at the orbit speeds")
-    if rel_p <= rel_t:
+    power_limited = probe.propeller_driven() or (not probe.has_propeller() and rel_p <= rel_t)
+    if airspeed_m_s is not None:  # at the orbit's airspeed; the band's spread is the residual
+        v = float(airspeed_m_s)
+        tv = _full_throttle_thrust(probe, h, v, lift, weight_n, area_m2, mixture)
+        samples.append({"airspeed_m_s": v, "thrust_n": float(tv)})
+        at = f"at {v:.1f} m/s and {h:.0f} m, full throttle (residual: the spread over {over})"
+        return power_limited, (Fit(float(tv * v), rel_p, at, "W") if power_limited else Fit(float(tv), rel_t, at, "N")), samples
+    if power_limited:
         return True, Fit(float(p.mean()), rel_p, over, "W"), samples
     return False, Fit(float(t.mean()), rel_t, over, "N"), samples
 
 
 def identify(name: str, root, aircraft_dir=None, altitude_m: float = 2000.0, label: str | None = None,
-             model_hash: str = "") -> Identification:
+             model_hash: str = "", airspeed_m_s: float | None = None) -> Identification:
     """Identify the point-mass model of JSBSim model ``name`` at ``altitude_m`` (module docstring).
+
+    ``airspeed_m_s`` (optional): the orbit's airspeed, when known; the power or thrust available
+    is then the full-throttle value at that speed (a propeller's thrust power varies with speed).
 
     ValueError (one line, naming the model) when the model cannot fly a towed orbit: no engine,
     no wing, no level trim at the altitude, or no thrust.
@@ -215,7 +241,7 @@ def identify(name: str, root, aircraft_dir=None, altitude_m: float = 2000.0, lab
     lin = sorted(trims, key=lambda t: t["cl"])[: lift["n_usable"]]
     cd0, k, cd_res = fit_polar([t["cl"] for t in lin], [t["cd"] for t in lin])
     v_s = math.sqrt(2.0 * w / (rho * s * lift["cl_usable"]))
-    power_limited, prop_fit, samples = _propulsion(probe, h, v_s, lift, w, s, mixture)
+    power_limited, prop_fit, samples = _propulsion(probe, h, v_s, lift, w, s, mixture, airspeed_m_s)
     over_cl = f"C_L {lift['cl_min']:.3f}-{lift['cl_linear_end']:.3f} ({lift['n']} level trims at {h:.0f} m)"
     over_cd = f"C_L {lift['cl_min']:.3f}-{lift['cl_usable']:.3f} ({lift['n_usable']} level trims at {h:.0f} m)"
     params = {

@@ -509,6 +509,40 @@ _FREEZE = ("simulation/integrator/rate/rotational", "simulation/integrator/rate/
 """JSBSim's integrator selectors; 0 (eNone) holds the rigid body while the engines keep running."""
 
 
+_SPOOL = ("n1", "n2")
+"""Spool speeds (percent) of JSBSim's turbine and turboprop engines (``propulsion/engine[i]/n1``, ``n2``)."""
+
+
+def spool_nodes(fdm) -> list:
+    """The spool-speed property nodes the model's engines have (none for pistons and electric motors)."""
+    pm = fdm.get_property_manager()
+    names = (f"propulsion/engine[{i}]/{s}" for i in range(int(fdm.get_propulsion().get_num_engines())) for s in _SPOOL)
+    return [pm.get_node(n) for n in names if pm.hasNode(n)]
+
+
+def run_ic_keeping_engines(fdm, nodes=None) -> None:
+    """JSBSim's ``run_ic`` without its engine restart: spools keep the speed they had.
+
+    ``run_ic`` computes the models with a time step of 0, which puts every turbine and
+    turboprop in its trim phase; their next step with a time step > 0 sets N1 (and N2) back
+    to idle (FGTurbine/FGTurboProp::Calculate, jsbsim 1.3.3): 0.5 s of thrust transient for
+    the orion at each start, and a history that made held trims depend on the previous one.
+    Here one step of 1e-9 s takes that reset and the spool speeds read before ``run_ic`` are
+    written back. Propeller speeds, governors and actuators are not touched by ``run_ic``;
+    the clock advances by 1e-9 s (the caller may set it back).
+    """
+    nodes = spool_nodes(fdm) if nodes is None else nodes
+    saved = [n.get_double_value() for n in nodes]
+    fdm.run_ic()
+    if nodes:
+        dt = fdm.get_delta_t()
+        fdm.set_dt(1e-9)
+        fdm.run()
+        fdm.set_dt(dt)
+        for n, v in zip(nodes, saved):
+            n.set_double_value(v)
+
+
 class JSBSimProbe:
     """Any JSBSim model opened for identification (flighttow.flight.identify): trims and held-state runs.
 
@@ -563,6 +597,16 @@ class JSBSimProbe:
             f[f"fcs/mixture-cmd-norm[{i}]"] = 1.0
             f[f"fcs/advance-cmd-norm[{i}]"] = 1.0  # constant-speed propellers: fine pitch (max rpm)
 
+    def has_propeller(self) -> bool:
+        """Whether any engine drives a JSBSim propeller."""
+        return any(self.fdm.get_property_manager().hasNode(f"propulsion/engine[{i}]/propeller-rpm")
+                   for i in range(self.n_engines))
+
+    def propeller_driven(self) -> bool:
+        """Whether every engine drives a JSBSim propeller (a power-limited aircraft)."""
+        return self.n_engines > 0 and all(self.fdm.get_property_manager().hasNode(f"propulsion/engine[{i}]/propeller-rpm")
+                                          for i in range(self.n_engines))
+
     def _aero(self) -> dict:
         f = self.fdm
         qs = f["aero/qbar-psf"] * f["metrics/Sw-sqft"] * LBF
@@ -577,6 +621,8 @@ class JSBSimProbe:
         Returns alpha, C_L and C_D (JSBSim's wind-axis aerodynamic forces over q S; JSBSim stores
         lift and drag positive), thrust along body x, throttle and the total elevator command.
         """
+        if getattr(self, "_held_only", False):  # do_trim failed on this propeller model before
+            return self._held_level_trim(altitude_m, airspeed_m_s, mixture)
         self._set_level_ic(altitude_m, airspeed_m_s, 0.05)
         for i in range(self.n_engines):
             self.fdm[f"fcs/mixture-cmd-norm[{i}]"] = mixture
@@ -584,13 +630,13 @@ class JSBSimProbe:
             with quiet_stdout():
                 self.fdm.do_trim(1)
         except Exception:  # TrimFailureError, or another JSBSim error from a diverging trim
-            return self._held_level_trim(altitude_m, airspeed_m_s)
+            return self._held_level_trim(altitude_m, airspeed_m_s, mixture)
         out = self._aero()
         if not all(math.isfinite(v) for v in out.values()):
             return None
         return out
 
-    def _held_level_trim(self, altitude_m: float, airspeed_m_s: float) -> dict | None:
+    def _held_level_trim(self, altitude_m: float, airspeed_m_s: float, mixture: float) -> dict | None:
         """Fallback when ``do_trim`` fails: the held-body trim (constant-speed propellers; ``held_trim``)."""
         from .held_trim import held_level_trim
 
@@ -598,6 +644,12 @@ class JSBSimProbe:
             self.fdm["propulsion/engine[0]/propeller-rpm"]
         except KeyError:  # no propeller: do_trim's failure stands
             return None
+        # JSBSim's trim fails on every speed of a constant-speed propeller (module held_trim): the
+        # rest of the sweep goes to the held trim directly (do_trim's 0.5 s engine marching
+        # leaves the propellers far from their governed speed, and takes up to 15 s a trim)
+        self._held_only = True
+        for i in range(self.n_engines):
+            self.fdm[f"fcs/mixture-cmd-norm[{i}]"] = mixture
         guess = getattr(self, "_held_guess", (0.1, 0.0, 0.7, 0.0, 0.0, 0.0))
         tr = held_level_trim(self, altitude_m, airspeed_m_s, x0=guess, iterations=8)
         if not tr.converged:
