@@ -246,23 +246,24 @@ class JSBSimAircraft:
         if mixture is not None:  # an identified model: its best mixture, constant-speed propellers at fine pitch
             f["fcs/mixture-cmd-norm"] = float(mixture)
             f["fcs/advance-cmd-norm"] = 1.0
-        if getattr(self.airframe, "engine_kind", "turbine") != "turbine":
-            self._settle_propellers()
+        self._settle_engines()
         self.set_tow_force_enu((0.0, 0.0, 0.0))
         self.set_tow_force_body((0.0, 0.0, 0.0))
         if wind_enu_m_s is not None:
             self.set_wind_enu(wind_enu_m_s)  # the full vector (run_ic set the horizontal part already)
 
-    def _settle_propellers(self) -> None:
-        """Propeller models: run engines, governors and propellers ``PROPELLER_SETTLE_S`` with the rigid body held.
+    def _settle_engines(self) -> None:
+        """Run engines, governors, propellers and actuators ``PROPELLER_SETTLE_S`` with the rigid body held.
 
         JSBSim's engine start (``set-running``) marches the engines to a steady state in 0.5 s
-        steps at full throttle and leaves propeller speed and thrust far from the flight's
-        (up to 1e9 N for the orion's propellers); held at the initial state with the throttle
-        given, the FCS governor brings each propeller to its governed speed. The held rigid
-        body keeps its inertial position while the Earth turns under it (~3 km in 10 s), so
-        ``run_ic`` then puts it back at the initial state (engines and propellers keep their
-        speed) and the clock is set back to 0.
+        steps at full throttle: it leaves the turbine at full thrust (the fighter started at
+        160 kN against its 46 kN trim) and propeller speed and thrust far from the flight's
+        (up to 1e9 N for the orion's propellers). Held at the initial state with the throttle
+        given, spools reach the trim throttle's speed and the FCS governor brings each propeller
+        to its governed speed. The held rigid body keeps its inertial position while the Earth
+        turns under it (~3 km in 10 s), so ``run_ic_keeping_engines`` then puts it back at the
+        initial state (engines, spools and propellers keep their speed: no restart transient)
+        and the clock is set back to 0. Test: tests/test_engine_start.py.
         """
         f = self.fdm
         saved = [f[p] for p in _FREEZE]
@@ -272,7 +273,7 @@ class JSBSimAircraft:
             f.run()
         for p, v in zip(_FREEZE, saved):
             f[p] = v
-        f.run_ic()
+        run_ic_keeping_engines(f)
         f.set_sim_time(0.0)
 
     # ------------------------------------------------------------------ atmosphere
@@ -503,7 +504,7 @@ def quiet_stdout():
 
 
 PROPELLER_SETTLE_S = 10.0
-"""Seconds the propeller models' engines run with the rigid body held before a flight starts."""
+"""Seconds the engines run with the rigid body held before a flight starts (``_settle_engines``)."""
 _FREEZE = ("simulation/integrator/rate/rotational", "simulation/integrator/rate/translational",
            "simulation/integrator/position/rotational", "simulation/integrator/position/translational")
 """JSBSim's integrator selectors; 0 (eNone) holds the rigid body while the engines keep running."""
