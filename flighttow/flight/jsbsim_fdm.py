@@ -240,7 +240,7 @@ class JSBSimAircraft:
             f["ic/vw-mag-fps"] = math.hypot(w_ned[0], w_ned[1]) / FT
             f["ic/vw-dir-deg"] = math.degrees(math.atan2(w_ned[1], w_ned[0]))  # direction it blows TO
         f.run_ic()
-        f["propulsion/set-running"] = -1
+        self._start_engines()
         f["fcs/throttle-cmd-norm"] = float(throttle)
         mixture = getattr(self.airframe, "mixture", None)
         if mixture is not None:  # an identified model: its best mixture, constant-speed propellers at fine pitch
@@ -251,6 +251,31 @@ class JSBSimAircraft:
         self.set_tow_force_body((0.0, 0.0, 0.0))
         if wind_enu_m_s is not None:
             self.set_wind_enu(wind_enu_m_s)  # the full vector (run_ic set the horizontal part already)
+
+    def _start_engines(self) -> None:
+        """Start every engine: ``set-running``, except turboprops, whose running flags are set directly.
+
+        ``set-running`` marches each engine to a steady state in 0.5 s steps at full throttle
+        (FGPropulsion::GetSteadyState), an explicit integration of the propeller speed that the
+        turboprop's fixed blade angle makes diverge: a one-step thrust of 3e8 N at the orion's
+        350 kg m^2 (2.5e9 N at 120 kg m^2). A turboprop with its running flag set and its fuel
+        cutoff open starts at idle N1 at its next step after ``run_ic`` (FGTurboProp's trim phase)
+        with no march; the held settle (``_settle_engines``) then spools it to the throttle.
+        Pistons keep ``set-running`` (their start needs the propeller turning; its march gives
+        -1.5 kN for one step on the light, inside the held settle).
+        """
+        f = self.fdm
+        pm = f.get_property_manager()
+        n = int(f.get_propulsion().get_num_engines())
+        turboprop = [pm.hasNode(f"propulsion/engine[{i}]/n1") and pm.hasNode(f"propulsion/engine[{i}]/propeller-rpm")
+                     for i in range(n)]
+        if n and all(turboprop):
+            for i in range(n):
+                f[f"propulsion/engine[{i}]/set-running"] = 1
+            f["propulsion/cutoff_cmd"] = 0
+            f.run_ic()
+        else:
+            f["propulsion/set-running"] = -1
 
     def _settle_engines(self) -> None:
         """Run engines, governors, propellers and actuators ``PROPELLER_SETTLE_S`` with the rigid body held.
