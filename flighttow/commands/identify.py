@@ -3,7 +3,8 @@
 ``--aircraft`` as everywhere (a preset is identified too, as if it were foreign: its model
 was generated from the preset, so the preset is the truth to compare with; the table shows
 it). ``--altitude`` (m, default 2000) is where the trims and full-throttle runs are made
-(``flighttow.flight.identify``). JSON keys: aircraft_model {name, source, identified
+(``flighttow.flight.identify``); ``--airspeed`` (m/s, optional) where the power or thrust
+available is measured (default: its mean over 1.2-1.8 x the stall speed). JSON keys: aircraft_model {name, source, identified
 {parameter: {value, fit_residual, fitted_over, unit}}}, preset (the preset's values, presets only).
 """
 
@@ -21,17 +22,23 @@ def run(args) -> dict:
     from ..flight.identify import identify_cached
 
     h = check_range("altitude", args.altitude, 0, 20000, unit="m")
+    v = None if args.airspeed is None else check_range("airspeed", args.airspeed, 10, 400, unit="m/s")
     model = resolve_aircraft(args.aircraft, h)
     out = {"aircraft": model.name}
     if model.identification is None:  # preset or description: identify its generated model as if foreign
         ident = identify_cached(model.name, model.root, model.aircraft_dir, h, label=args.aircraft,
-                                engine_dirs=[model.aircraft_dir / model.name / "Engines"])
+                                engine_dirs=[model.aircraft_dir / model.name / "Engines"], airspeed_m_s=v)
         ac = model.spec
         out["preset"] = {"cl_alpha_per_rad": ac.cl_alpha, "alpha0_rad": ac.alpha0_rad, "cd0": ac.cd0, "k_induced": ac.k_induced,
                          "cl_max_usable": ac.cl_max, "mass_kg": ac.mass_kg, "area_m2": ac.area_m2,
                          "power_available_w" if ac.power_limited else "thrust_available_n":
                              ac.power_max_w if ac.power_limited else ac.thrust_max_n}
         model = replace(model, identification=ident)
+    elif v is not None:  # a foreign model: identified again, its power or thrust measured at --airspeed
+        engines = [d for d in (model.aircraft_dir / model.name / "Engines", model.root / "engine") if d.is_dir()]
+        ident = identify_cached(model.name, model.root, model.aircraft_dir, h, label=args.aircraft,
+                                engine_dirs=engines, airspeed_m_s=v)
+        model = replace(model, identification=ident, spec=replace(ident.spec(), name=model.name))
     out["aircraft_model"] = model.as_dict()
     return out
 
@@ -55,4 +62,7 @@ def register(sub):
                     "parameters the trim and the optimiser use, with the quality of each fit.", run, table)
     p.add_argument("--aircraft", required=True, metavar="NAME", help=AIRCRAFT_HELP)
     p.add_argument("--altitude", type=float, default=2000.0, metavar="M", help="altitude of the trims, m")
+    p.add_argument("--airspeed", type=float, default=None, metavar="M/S",
+                   help="the orbit's airspeed, m/s (10-400): the power or thrust available is measured there "
+                        "(a propeller's thrust power varies with speed); default: the mean over 1.2-1.8 x the stall speed")
     return p

@@ -290,19 +290,20 @@ def _from_json(d: dict) -> Identification:
 
 
 def identify_cached(name: str, root, aircraft_dir=None, altitude_m: float = 2000.0, label: str | None = None,
-                    engine_dirs=()) -> Identification:
+                    engine_dirs=(), airspeed_m_s: float | None = None) -> Identification:
     """``identify`` through the cache (module docstring); a cache that cannot be written is skipped."""
     adir = Path(aircraft_dir) if aircraft_dir is not None else Path(root) / "aircraft"
     digest = model_hash(adir / name, engine_dirs)
     h = round(float(altitude_m))
-    path = cache_dir() / f"{name}-{digest[:16]}-h{h}.json"
+    at_v = "" if airspeed_m_s is None else f"-v{float(airspeed_m_s):.2f}"
+    path = cache_dir() / f"{name}-{digest[:16]}-h{h}{at_v}.json"
     try:
         d = json.loads(path.read_text())
         if d.get("model_hash") == digest:
             return _from_json(d)
     except (OSError, ValueError, KeyError):
         pass
-    ident = identify(name, root, aircraft_dir, h, label, digest)
+    ident = identify(name, root, aircraft_dir, h, label, digest, airspeed_m_s)
     d = ident.as_dict() | {"name": ident.name, "trims": ident.trims, "thrust_samples": ident.thrust_samples}
     try:
         path.parent.mkdir(parents=True, exist_ok=True)

@@ -610,13 +610,18 @@ class JSBSimProbe:
             "cg_in": [f["inertia/cg-x-in"], f["inertia/cg-y-in"], f["inertia/cg-z-in"]],
         }
 
-    def _set_level_ic(self, altitude_m: float, airspeed_m_s: float, alpha_rad: float = 0.0) -> None:
+    def _set_level_ic(self, altitude_m: float, airspeed_m_s: float, alpha_rad: float = 0.0, restart: bool = True) -> None:
+        """Level IC at (h, V, alpha); engines started (``restart`` False: only if not all running, and
+        then the running ones keep their spool and propeller speeds: ``run_ic_keeping_engines``)."""
         f = self.fdm
         for k, v in (("lat-geod-deg", 45.0), ("long-gc-deg", 0.0), ("h-sl-ft", altitude_m / FT), ("psi-true-deg", 0.0),
                      ("phi-rad", 0.0), ("beta-rad", 0.0), ("gamma-rad", 0.0), ("alpha-rad", alpha_rad),
                      ("vt-fps", airspeed_m_s / FT), ("p-rad_sec", 0.0), ("q-rad_sec", 0.0), ("r-rad_sec", 0.0)):
             f[f"ic/{k}"] = v
         f["propulsion/fuel_freeze"] = 1
+        if not restart and all(f[f"propulsion/engine[{i}]/set-running"] for i in range(self.n_engines)):
+            run_ic_keeping_engines(f)
+            return
         f.run_ic()
         f["propulsion/set-running"] = -1
         for i in range(self.n_engines):
@@ -746,12 +751,27 @@ class JSBSimProbe:
 
     def held_thrust_at_throttle(self, altitude_m: float, airspeed_m_s: float, alpha_rad: float, throttle: float,
                                 settle_s: float = 6.0, mixture: float = 1.0) -> float:
-        """Thrust (N, body x) at ``throttle`` with the rigid body held (as ``held_full_throttle``)."""
-        self._set_level_ic(altitude_m, airspeed_m_s, alpha_rad)
+        """Thrust (N, body x) at ``throttle`` with the rigid body held (as ``held_full_throttle``).
+
+        Running engines are not restarted (a restart marches them at full throttle and can stall a
+        piston at full-rich mixture); after ``settle_s`` the run goes on in 0.5 s chunks until the
+        thrust changes by less than 1e-5 of itself (at most 40 s), so that the value does not
+        depend on the previous call's state.
+        """
+        self._set_level_ic(altitude_m, airspeed_m_s, alpha_rad, restart=False)
         with self._rigid_body_held() as f:
             for i in range(self.n_engines):
                 f[f"fcs/throttle-cmd-norm[{i}]"] = throttle
                 f[f"fcs/mixture-cmd-norm[{i}]"] = mixture
             for _ in range(int(round(settle_s / self.dt_s))):
                 f.run()
+            prev, t = f["forces/fbx-prop-lbs"], settle_s
+            while t < 40.0:
+                for _ in range(int(round(0.5 / self.dt_s))):
+                    f.run()
+                t += 0.5
+                thrust = f["forces/fbx-prop-lbs"]
+                if abs(thrust - prev) <= 1e-5 * abs(thrust) + 1e-3:
+                    break
+                prev = thrust
             return f["forces/fbx-prop-lbs"] * LBF
