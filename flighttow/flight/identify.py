@@ -23,9 +23,11 @@ model flighttow did not write, they are measured from JSBSim at the orbit's alti
   rigid body held at (h, V, alpha) level while the engines run 10 s to steady state, at five
   speeds from 1.2 to 1.8 times the 1-g speed of the usable C_Lmax (the orbit speeds, a steep
   turn at C_L <= C_Lmax). Both a constant thrust power P = F_t V and a constant thrust T are
-  fitted. An aircraft whose every engine drives a JSBSim propeller is power-limited (its engines
-  deliver shaft power, T = eta P_shaft / V); otherwise the smaller relative rms residual decides
-  (a turbine on a propeller-like schedule, a jet). A propeller's thrust power is not constant
+  fitted. An aircraft whose propellers are constant-speed (engine 0's blade angle moves by more
+  than ``BLADE_MOVES_DEG`` over the band) is power-limited (its engines deliver their shaft power
+  at the governed rpm, T = eta P_shaft / V); otherwise the smaller relative rms residual decides
+  (a fixed-pitch propeller, whose rpm and power rise with speed: the c172p's thrust is the more
+  constant; a turbine on a propeller-like schedule; a jet). A propeller's thrust power is not constant
   with speed (its efficiency eta(J) falls at low advance ratio, where the blade reaches its
   pitch stop: the orion gives 9.3 MW at 71 m/s, 14.7 MW at 107 m/s), so when the caller knows
   the orbit's airspeed (``airspeed_m_s``) the value is the full-throttle one at that speed and
@@ -64,6 +66,8 @@ LINEAR_TOL = 0.02
 SLOPE_BREAK = 0.93
 MIXTURES = (1.0, 0.9, 0.8, 0.7, 0.6, 0.5)
 SPEED_BAND = (1.2, 1.8)
+BLADE_MOVES_DEG = 0.5
+"""A propeller whose blade angle moves more than this over the band is constant-speed (power-limited)."""
 
 
 @dataclass(frozen=True)
@@ -189,10 +193,23 @@ def _full_throttle_thrust(probe, h, v, lift, weight_n, area_m2, mixture) -> floa
     return probe.held_full_throttle(h, float(v), lift["alpha0"] + cl / lift["cl_alpha"], mixture=mixture)
 
 
+def _blade_deg(probe) -> float:
+    """Engine 0's propeller blade angle after a held run (NaN without a propeller)."""
+    try:
+        return float(probe.fdm["propulsion/engine[0]/blade-angle"])
+    except KeyError:
+        return math.nan
+
+
 def _propulsion(probe, h, v_s, lift, weight_n, area_m2, mixture, airspeed_m_s=None):
     speeds = np.linspace(SPEED_BAND[0] * v_s, SPEED_BAND[1] * v_s, 5)
-    samples = [{"airspeed_m_s": float(v), "thrust_n": _full_throttle_thrust(probe, h, v, lift, weight_n, area_m2, mixture)}
-               for v in speeds]
+    samples, blades = [], []
+    for v in speeds:
+        samples.append({"airspeed_m_s": float(v), "thrust_n": _full_throttle_thrust(probe, h, v, lift, weight_n, area_m2, mixture)})
+        blades.append(_blade_deg(probe))
+        if math.isfinite(blades[-1]):  # the cache's JSON holds no NaN
+            samples[-1]["blade_deg"] = blades[-1]
+    blades = np.array(blades)
     t = np.array([s["thrust_n"] for s in samples])
     p = t * speeds
     rel_p = float(np.sqrt(np.mean((p / p.mean() - 1.0) ** 2))) if p.mean() > 0 else math.inf
@@ -200,7 +217,10 @@ def _propulsion(probe, h, v_s, lift, weight_n, area_m2, mixture, airspeed_m_s=No
     over = f"{speeds[0]:.1f}-{speeds[-1]:.1f} m/s at {h:.0f} m, full throttle"
     if t.max() <= 0:
         raise ValueError("no thrust at full throttle at the orbit speeds")
-    power_limited = probe.propeller_driven() or (not probe.has_propeller() and rel_p <= rel_t)
+    # a constant-speed propeller (its blade angle moves with speed) takes the engine's shaft power at
+    # every speed: power-limited whatever its efficiency does; otherwise the more constant fit decides
+    constant_speed = probe.propeller_driven() and bool(np.all(np.isfinite(blades))) and np.ptp(blades) > BLADE_MOVES_DEG
+    power_limited = constant_speed or rel_p <= rel_t
     if airspeed_m_s is not None:  # at the orbit's airspeed; the band's spread is the residual
         v = float(airspeed_m_s)
         tv = _full_throttle_thrust(probe, h, v, lift, weight_n, area_m2, mixture)

@@ -628,11 +628,6 @@ class JSBSimProbe:
             f[f"fcs/mixture-cmd-norm[{i}]"] = 1.0
             f[f"fcs/advance-cmd-norm[{i}]"] = 1.0  # constant-speed propellers: fine pitch (max rpm)
 
-    def has_propeller(self) -> bool:
-        """Whether any engine drives a JSBSim propeller."""
-        return any(self.fdm.get_property_manager().hasNode(f"propulsion/engine[{i}]/propeller-rpm")
-                   for i in range(self.n_engines))
-
     def propeller_driven(self) -> bool:
         """Whether every engine drives a JSBSim propeller (a power-limited aircraft)."""
         return self.n_engines > 0 and all(self.fdm.get_property_manager().hasNode(f"propulsion/engine[{i}]/propeller-rpm")
