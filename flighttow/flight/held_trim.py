@@ -18,8 +18,14 @@ governor, actuators and propellers run to their steady state at each candidate:
     residual  r = (udot, vdot, wdot [m/s^2], pdot, qdot, rdot [rad/s^2] x (b/2))
 
 solved by Newton's method with a forward-difference Jacobian (steps ``STEP``) and backtracking
-(a step is halved until the residual shrinks, at most 5 times), each residual
-read after ``SETTLE_S`` of held running. The result is the trim JSBSim's model has (the test:
+(a step is halved until the residual shrinks, at most 5 times). Each residual is read once the
+held run has settled: at least ``SETTLE_S``, then ``CHUNK_S`` chunks until no acceleration changes
+by more than ``SETTLED`` between two (at most ``SETTLE_MAX_S``), and the restart at each candidate
+keeps the spool speeds (``run_ic_keeping_engines``: JSBSim's ``run_ic`` would put turboprops back
+to idle N1). A residual is then a function of x alone: with a fixed 4 s and the idle restart, the
+orion's governor had not settled and the same x gave udot = 0.035, -0.139, 0.043 m/s^2 after
+different previous candidates, a finite-difference Jacobian entry of 79 against 6.85, and none of
+the identification's 47 trims converged. The result is the trim JSBSim's model has (the test:
 tests/test_jsbsim_models.py checks its residual and that its thrust power matches the
 point-mass drag power D V at that C_L within the stated tolerance).
 """
