@@ -13,7 +13,9 @@ model flighttow did not write, they are measured from JSBSim at the orbit's alti
   included, as the aircraft flies);
 * lift curve: least squares line C_L = C_L_alpha (alpha - alpha_0) over the linear range,
   grown from the lowest 60 % of the trimmed C_L while every point lies within 2 %
-  (``LINEAR_TOL``) of the line (its end is reported as ``cl_linear_end``); the usable C_Lmax
+  (``LINEAR_TOL``) of the line and the local slope between neighbouring trims stays above
+  93 % of the line's (``SLOPE_BREAK``: a rounded stall stays within 2 % of the line for a while
+  past its break); its end is reported as ``cl_linear_end``; the usable C_Lmax
   is the largest trimmed C_L before the local slope between neighbouring trims falls below
   half the linear slope (the stall's onset), the peak C_L the largest trimmed at all;
 * polar: least squares C_D = C_D0 + K C_L^2 over the trims up to the usable C_Lmax;
@@ -21,8 +23,15 @@ model flighttow did not write, they are measured from JSBSim at the orbit's alti
   rigid body held at (h, V, alpha) level while the engines run 10 s to steady state, at five
   speeds from 1.2 to 1.8 times the 1-g speed of the usable C_Lmax (the orbit speeds, a steep
   turn at C_L <= C_Lmax). Both a constant thrust power P = F_t V and a constant thrust T are
-  fitted; the smaller relative rms residual decides whether the aircraft is power- or
-  thrust-limited (a turbine on a propeller-like schedule, a piston and propeller, a jet).
+  fitted. An aircraft whose propellers are constant-speed (engine 0's blade angle moves by more
+  than ``BLADE_MOVES_DEG`` over the band) is power-limited (its engines deliver their shaft power
+  at the governed rpm, T = eta P_shaft / V); otherwise the smaller relative rms residual decides
+  (a fixed-pitch propeller, whose rpm and power rise with speed: the c172p's thrust is the more
+  constant; a turbine on a propeller-like schedule; a jet). A propeller's thrust power is not constant
+  with speed (its efficiency eta(J) falls at low advance ratio, where the blade reaches its
+  pitch stop: the orion gives 9.3 MW at 71 m/s, 14.7 MW at 107 m/s), so when the caller knows
+  the orbit's airspeed (``airspeed_m_s``) the value is the full-throttle one at that speed and
+  the band's spread is its residual.
 
 Every parameter carries ``fit_residual``: the rms deviation of the data from the fit (absolute
 for C_L and C_D, relative for thrust or power) and the range it was fitted over. Results are
@@ -50,12 +59,15 @@ from ..specs import AircraftSpec
 from ..units import G0
 from .jsbsim_fdm import JSBSimProbe
 
-IDENTIFY_VERSION = 3
+IDENTIFY_VERSION = 4
 """Bumped whenever the method changes, so stale cache entries are not reused."""
 TRIM_CL = tuple(np.round(np.arange(0.10, 2.4001, 0.05), 4))
 LINEAR_TOL = 0.02
+SLOPE_BREAK = 0.93
 MIXTURES = (1.0, 0.9, 0.8, 0.7, 0.6, 0.5)
 SPEED_BAND = (1.2, 1.8)
+BLADE_MOVES_DEG = 0.5
+"""A propeller whose blade angle moves more than this over the band is constant-speed (power-limited)."""
 
 
 @dataclass(frozen=True)
@@ -127,6 +139,13 @@ def fit_lift_curve(alpha_rad, cl):
             break
         n = k
     slope, icpt, res = _line_fit(a[:n], c[:n])
+    # the line also ends where the local slope between neighbouring trims drops (a rounded stall can
+    # stay within LINEAR_TOL of the line well past its break)
+    n0 = max(3, int(np.sum(c <= 0.6 * c.max())))
+    k = next((k for k in range(n0, n) if (c[k] - c[k - 1]) < SLOPE_BREAK * slope * (a[k] - a[k - 1])), n)
+    if k < n:
+        n = k
+        slope, icpt, res = _line_fit(a[:n], c[:n])
     # usable maximum: last trim before the local slope falls below half the linear one (or alpha turns back)
     u = n
     while u < len(c) and (a[u] - a[u - 1]) > 0 and (c[u] - c[u - 1]) / (a[u] - a[u - 1]) >= 0.5 * slope:
@@ -169,14 +188,28 @@ def _best_mixture(probe: JSBSimProbe, h: float, v: float) -> float:
     return mix
 
 
-def _propulsion(probe, h, v_s, lift, weight_n, area_m2, mixture):
-    rho = float(isa(h)[2])
+def _full_throttle_thrust(probe, h, v, lift, weight_n, area_m2, mixture) -> float:
+    cl = weight_n / (0.5 * float(isa(h)[2]) * v * v * area_m2)
+    return probe.held_full_throttle(h, float(v), lift["alpha0"] + cl / lift["cl_alpha"], mixture=mixture)
+
+
+def _blade_deg(probe) -> float:
+    """Engine 0's propeller blade angle after a held run (NaN without a propeller)."""
+    try:
+        return float(probe.fdm["propulsion/engine[0]/blade-angle"])
+    except KeyError:
+        return math.nan
+
+
+def _propulsion(probe, h, v_s, lift, weight_n, area_m2, mixture, airspeed_m_s=None):
     speeds = np.linspace(SPEED_BAND[0] * v_s, SPEED_BAND[1] * v_s, 5)
-    samples = []
+    samples, blades = [], []
     for v in speeds:
-        cl = weight_n / (0.5 * rho * v * v * area_m2)
-        alpha = lift["alpha0"] + cl / lift["cl_alpha"]
-        samples.append({"airspeed_m_s": float(v), "thrust_n": probe.held_full_throttle(h, float(v), alpha, mixture=mixture)})
+        samples.append({"airspeed_m_s": float(v), "thrust_n": _full_throttle_thrust(probe, h, v, lift, weight_n, area_m2, mixture)})
+        blades.append(_blade_deg(probe))
+        if math.isfinite(blades[-1]):  # the cache's JSON holds no NaN
+            samples[-1]["blade_deg"] = blades[-1]
+    blades = np.array(blades)
     t = np.array([s["thrust_n"] for s in samples])
     p = t * speeds
     rel_p = float(np.sqrt(np.mean((p / p.mean() - 1.0) ** 2))) if p.mean() > 0 else math.inf
@@ -184,14 +217,27 @@ def _propulsion(probe, h, v_s, lift, weight_n, area_m2, mixture):
     over = f"{speeds[0]:.1f}-{speeds[-1]:.1f} m/s at {h:.0f} m, full throttle"
     if t.max() <= 0:
         raise ValueError("no thrust at full throttle at the orbit speeds")
-    if rel_p <= rel_t:
+    # a constant-speed propeller (its blade angle moves with speed) takes the engine's shaft power at
+    # every speed: power-limited whatever its efficiency does; otherwise the more constant fit decides
+    constant_speed = probe.propeller_driven() and bool(np.all(np.isfinite(blades))) and np.ptp(blades) > BLADE_MOVES_DEG
+    power_limited = constant_speed or rel_p <= rel_t
+    if airspeed_m_s is not None:  # at the orbit's airspeed; the band's spread is the residual
+        v = float(airspeed_m_s)
+        tv = _full_throttle_thrust(probe, h, v, lift, weight_n, area_m2, mixture)
+        samples.append({"airspeed_m_s": v, "thrust_n": float(tv)})
+        at = f"at {v:.1f} m/s and {h:.0f} m, full throttle (residual: the spread over {over})"
+        return power_limited, (Fit(float(tv * v), rel_p, at, "W") if power_limited else Fit(float(tv), rel_t, at, "N")), samples
+    if power_limited:
         return True, Fit(float(p.mean()), rel_p, over, "W"), samples
     return False, Fit(float(t.mean()), rel_t, over, "N"), samples
 
 
 def identify(name: str, root, aircraft_dir=None, altitude_m: float = 2000.0, label: str | None = None,
-             model_hash: str = "") -> Identification:
+             model_hash: str = "", airspeed_m_s: float | None = None) -> Identification:
     """Identify the point-mass model of JSBSim model ``name`` at ``altitude_m`` (module docstring).
+
+    ``airspeed_m_s`` (optional): the orbit's airspeed, when known; the power or thrust available
+    is then the full-throttle value at that speed (a propeller's thrust power varies with speed).
 
     ValueError (one line, naming the model) when the model cannot fly a towed orbit: no engine,
     no wing, no level trim at the altitude, or no thrust.
@@ -215,7 +261,7 @@ def identify(name: str, root, aircraft_dir=None, altitude_m: float = 2000.0, lab
     lin = sorted(trims, key=lambda t: t["cl"])[: lift["n_usable"]]
     cd0, k, cd_res = fit_polar([t["cl"] for t in lin], [t["cd"] for t in lin])
     v_s = math.sqrt(2.0 * w / (rho * s * lift["cl_usable"]))
-    power_limited, prop_fit, samples = _propulsion(probe, h, v_s, lift, w, s, mixture)
+    power_limited, prop_fit, samples = _propulsion(probe, h, v_s, lift, w, s, mixture, airspeed_m_s)
     over_cl = f"C_L {lift['cl_min']:.3f}-{lift['cl_linear_end']:.3f} ({lift['n']} level trims at {h:.0f} m)"
     over_cd = f"C_L {lift['cl_min']:.3f}-{lift['cl_usable']:.3f} ({lift['n_usable']} level trims at {h:.0f} m)"
     params = {
@@ -264,19 +310,20 @@ def _from_json(d: dict) -> Identification:
 
 
 def identify_cached(name: str, root, aircraft_dir=None, altitude_m: float = 2000.0, label: str | None = None,
-                    engine_dirs=()) -> Identification:
+                    engine_dirs=(), airspeed_m_s: float | None = None) -> Identification:
     """``identify`` through the cache (module docstring); a cache that cannot be written is skipped."""
     adir = Path(aircraft_dir) if aircraft_dir is not None else Path(root) / "aircraft"
     digest = model_hash(adir / name, engine_dirs)
     h = round(float(altitude_m))
-    path = cache_dir() / f"{name}-{digest[:16]}-h{h}.json"
+    at_v = "" if airspeed_m_s is None else f"-v{float(airspeed_m_s):.2f}"
+    path = cache_dir() / f"{name}-{digest[:16]}-h{h}{at_v}.json"
     try:
         d = json.loads(path.read_text())
         if d.get("model_hash") == digest:
             return _from_json(d)
     except (OSError, ValueError, KeyError):
         pass
-    ident = identify(name, root, aircraft_dir, h, label, digest)
+    ident = identify(name, root, aircraft_dir, h, label, digest, airspeed_m_s)
     d = ident.as_dict() | {"name": ident.name, "trims": ident.trims, "thrust_samples": ident.thrust_samples}
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
