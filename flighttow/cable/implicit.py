@@ -74,7 +74,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .aero import air_at, crossflow_cn, segment_force, skin_friction_cf
+from .aero import air_at, crossflow_cn, skin_friction_cf
 from .integrate import _Stepper, _hermite, check_state, hermite_rates, towpoint_pull
 from .numerics import check_integrator, default_integrator
 from .model import GROUND_FRICTION, GROUND_OMEGA_RAD_S, CableModel, air_relative_velocity, wind_at
@@ -89,39 +89,50 @@ REFRESH_GROWTH = 1.5
 """So does an error norm above this multiple of the first step's with the Jacobian in use."""
 
 
-@njit(cache=True, inline="always")
-def _drag_jac(vx, vy, vz, ux, uy, uz, rho, sound, diam, length, law, cn0, ct0, out):
-    """The Jacobian dF/dv (3,3, symmetric) of ``aero.segment_force`` with the coefficients frozen."""
+@njit(cache=True, inline="always", error_model="numpy")
+def _segment_aero(vx, vy, vz, ux, uy, uz, rho, sound, diam, length, law, cn0, ct0, jac, d):
+    """Force of ``aero.segment_force`` on one segment, returned as (fx, fy, fz), and, with ``jac``,
+    its Jacobian dF/dv (3,3, symmetric, the coefficients frozen) in ``d``; the projections, speeds
+    and coefficients are computed once for both (one reciprocal of the speed of sound)."""
     vp = vx * ux + vy * uy + vz * uz
     nx, ny, nz = vx - vp * ux, vy - vp * uy, vz - vp * uz
     vn = math.sqrt(nx * nx + ny * ny + nz * nz)
-    vm = math.sqrt(vx * vx + vy * vy + vz * vz)
     k = 0.5 * rho * diam * length
     if law == 1:
-        b, a, ct = k * cn0, 0.0, 2.0 * k * ct0 * abs(vp)
+        b, a, vm = k * cn0, 0.0, 0.0
+        c = k * ct0 * abs(vp)
+        ct = 2.0 * c
+        fa = c * vp  # the tangential drag along u
     else:
-        a = k * skin_friction_cf(abs(vp) / sound)
-        b = k * crossflow_cn(vn / sound)
-        ct = 0.0
+        vm = math.sqrt(vx * vx + vy * vy + vz * vz)
+        isound = 1.0 / sound
+        a = k * skin_friction_cf(abs(vp) * isound)
+        b = k * crossflow_cn(vn * isound)
+        ct, fa = 0.0, 0.0
     bn = b * vn
-    bi = b / vn if vn > 0.0 else 0.0
     am = a * vm
-    ai = a / vm if vm > 0.0 else 0.0
-    w = ct - bn  # coefficient of u u^T
-    out[0, 0] = -(bn + am + w * ux * ux + bi * nx * nx + ai * vx * vx)
-    out[1, 1] = -(bn + am + w * uy * uy + bi * ny * ny + ai * vy * vy)
-    out[2, 2] = -(bn + am + w * uz * uz + bi * nz * nz + ai * vz * vz)
-    out[0, 1] = out[1, 0] = -(w * ux * uy + bi * nx * ny + ai * vx * vy)
-    out[0, 2] = out[2, 0] = -(w * ux * uz + bi * nx * nz + ai * vx * vz)
-    out[1, 2] = out[2, 1] = -(w * uy * uz + bi * ny * nz + ai * vy * vz)
+    fx, fy, fz = -(am * vx + bn * nx + fa * ux), -(am * vy + bn * ny + fa * uy), -(am * vz + bn * nz + fa * uz)
+    if jac:
+        bi = b / vn if vn > 0.0 else 0.0
+        ai = a / vm if vm > 0.0 else 0.0
+        w = ct - bn  # coefficient of u u^T
+        d[0, 0] = -(bn + am + w * ux * ux + bi * nx * nx + ai * vx * vx)
+        d[1, 1] = -(bn + am + w * uy * uy + bi * ny * ny + ai * vy * vy)
+        d[2, 2] = -(bn + am + w * uz * uz + bi * nz * nz + ai * vz * vz)
+        d[0, 1] = d[1, 0] = -(w * ux * uy + bi * nx * ny + ai * vx * vy)
+        d[0, 2] = d[2, 0] = -(w * ux * uz + bi * nx * nz + ai * vx * vz)
+        d[1, 2] = d[2, 1] = -(w * uy * uz + bi * ny * nz + ai * vy * vz)
+    return fx, fy, fz
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def _spring(dx, dy, dz, ls, ea, kout, jac):
     """Tension, unit vector and (with ``jac``) stiffness dT/dq (3,3) of a segment with chord (dx, dy, dz)."""
     l = math.sqrt(dx * dx + dy * dy + dz * dz)
-    ux, uy, uz = dx / l, dy / l, dz / l
-    t = ea / ls * (l - ls)
+    il = 1.0 / l
+    ux, uy, uz = dx * il, dy * il, dz * il
+    ka = ea / ls
+    t = ka * (l - ls)
     if not jac:
         return max(t, 0.0), ux, uy, uz
     if t <= 0.0:
@@ -129,23 +140,25 @@ def _spring(dx, dy, dz, ls, ea, kout, jac):
             for j in range(3):
                 kout[i, j] = 0.0
         return 0.0, ux, uy, uz
-    u = (ux, uy, uz)
-    ka = ea / ls
-    kg = t / l
-    for i in range(3):
-        for j in range(3):
-            kout[i, j] = (ka - kg) * u[i] * u[j] + (kg if i == j else 0.0)
+    kg = t * il
+    kd = ka - kg
+    kout[0, 0] = kd * ux * ux + kg
+    kout[1, 1] = kd * uy * uy + kg
+    kout[2, 2] = kd * uz * uz + kg
+    kout[0, 1] = kout[1, 0] = kd * ux * uy
+    kout[0, 2] = kout[2, 0] = kd * ux * uz
+    kout[1, 2] = kout[2, 1] = kd * uy * uz
     return t, ux, uy, uz
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def forces_jacobian(pos, vair, tow, tow_vair, mass, seg_len, ea, diam, cda, g, ground_z, law, cn0, ct0, rho_tab,
                     sound_tab, lump, force, tension, tow_aero, kseg, cdiag, coff, kground, jac):
     """Forces (as ``model.cable_forces``, per-segment lengths ``seg_len``) and, with ``jac``, the
     Jacobian blocks: kseg (n,3,3) segment stiffnesses, cdiag / coff (n,3,3) the diagonal and
-    (k, k+1) blocks of dF/dv, kground (n,) the ground spring on z."""
+    (k, k+1) blocks of dF/dv, kground (n,) the ground spring on z. One pass over the segments:
+    each segment's chord, air and drag serve its spring, its force and its Jacobian blocks."""
     n = pos.shape[0]
-    tmp = np.empty(3)
     for k in range(n):
         force[k, 0] = 0.0
         force[k, 1] = 0.0
@@ -168,46 +181,55 @@ def forces_jacobian(pos, vair, tow, tow_vair, mass, seg_len, ea, diam, cda, g, g
             wx, wy, wz = vair[k + 1, 0], vair[k + 1, 1], vair[k + 1, 2]
         t, ux, uy, uz = _spring(qx - pos[k, 0], qy - pos[k, 1], qz - pos[k, 2], seg_len[k], ea, kseg[k], jac)
         tension[k] = t
-        force[k, 0] += t * ux
-        force[k, 1] += t * uy
-        force[k, 2] += t * uz
-        if not top:
-            force[k + 1, 0] -= t * ux
-            force[k + 1, 1] -= t * uy
-            force[k + 1, 2] -= t * uz
+        sx, sy, sz = t * ux, t * uy, t * uz
         if lump == 1:
             rho, sound = air_at(0.5 * (pos[k, 2] + qz), rho_tab, sound_tab)
-            mx, my, mz = 0.5 * (vair[k, 0] + wx), 0.5 * (vair[k, 1] + wy), 0.5 * (vair[k, 2] + wz)
-            segment_force(mx, my, mz, ux, uy, uz, rho, sound, diam, seg_len[k], law, cn0, ct0, tmp)
-            for i in range(3):
-                force[k, i] += 0.5 * tmp[i]
-                if top:
-                    tow_aero[i] = 0.5 * tmp[i]
-                else:
-                    force[k + 1, i] += 0.5 * tmp[i]
+            fx, fy, fz = _segment_aero(0.5 * (vair[k, 0] + wx), 0.5 * (vair[k, 1] + wy), 0.5 * (vair[k, 2] + wz),
+                                       ux, uy, uz, rho, sound, diam, seg_len[k], law, cn0, ct0, jac, d)
+            fx, fy, fz = 0.5 * fx, 0.5 * fy, 0.5 * fz
+            force[k, 0] += sx + fx
+            force[k, 1] += sy + fy
+            force[k, 2] += sz + fz
+            if top:
+                tow_aero[0], tow_aero[1], tow_aero[2] = fx, fy, fz
+            else:
+                force[k + 1, 0] += fx - sx
+                force[k + 1, 1] += fy - sy
+                force[k + 1, 2] += fz - sz
             if jac:
-                _drag_jac(mx, my, mz, ux, uy, uz, rho, sound, diam, seg_len[k], law, cn0, ct0, d)
-                for i in range(3):
-                    for j in range(3):
-                        q = 0.25 * d[i, j]
-                        cdiag[k, i, j] += q
-                        if not top:  # segment k is the first to add to node k + 1 (zeroed above for the top node only)
-                            if k + 2 == n:
-                                cdiag[k + 1, i, j] += q
-                            else:
-                                cdiag[k + 1, i, j] = q
-                            coff[k, i, j] = q
-        elif not top:  # paper: node k+1 takes segment k's drag at its own velocity
-            rho, sound = air_at(pos[k + 1, 2], rho_tab, sound_tab)
-            segment_force(wx, wy, wz, ux, uy, uz, rho, sound, diam, seg_len[k], law, cn0, ct0, tmp)
-            for i in range(3):
-                force[k + 1, i] += tmp[i]
-            if jac:
-                _drag_jac(wx, wy, wz, ux, uy, uz, rho, sound, diam, seg_len[k], law, cn0, ct0, d)
-                for i in range(3):
-                    for j in range(3):
-                        cdiag[k + 1, i, j] += d[i, j]
+                _centred_blocks(k, n, d, cdiag, coff)
+        else:  # paper: node k+1 takes segment k's drag at its own velocity
+            force[k, 0] += sx
+            force[k, 1] += sy
+            force[k, 2] += sz
+            if not top:
+                rho, sound = air_at(pos[k + 1, 2], rho_tab, sound_tab)
+                fx, fy, fz = _segment_aero(wx, wy, wz, ux, uy, uz, rho, sound, diam, seg_len[k], law, cn0, ct0, jac, d)
+                force[k + 1, 0] += fx - sx
+                force[k + 1, 1] += fy - sy
+                force[k + 1, 2] += fz - sz
+                if jac:
+                    for i in range(3):
+                        for j in range(3):
+                            cdiag[k + 1, i, j] += d[i, j]
     _drogue_and_ground(pos, vair, mass, cda, ground_z, rho_tab, sound_tab, force, cdiag, kground, jac)
+
+
+@njit(cache=True, inline="always")
+def _centred_blocks(k, n, d, cdiag, coff):
+    """Add segment k's drag Jacobian d (its force at the mean velocity, half to each end) to the
+    blocks of nodes k and k + 1: a quarter of d in each of the four."""
+    top = k + 1 == n
+    for i in range(3):
+        for j in range(3):
+            q = 0.25 * d[i, j]
+            cdiag[k, i, j] += q
+            if not top:  # segment k is the first to add to node k + 1 (zeroed above for the top node only)
+                if k + 2 == n:
+                    cdiag[k + 1, i, j] += q
+                else:
+                    cdiag[k + 1, i, j] = q
+                coff[k, i, j] = q
 
 
 @njit(cache=True)
