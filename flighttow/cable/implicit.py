@@ -156,63 +156,136 @@ def forces_jacobian(pos, vair, tow, tow_vair, mass, seg_len, ea, diam, cda, g, g
                     sound_tab, lump, force, tension, tow_aero, kseg, cdiag, coff, kground, jac):
     """Forces (as ``model.cable_forces``, per-segment lengths ``seg_len``) and, with ``jac``, the
     Jacobian blocks: kseg (n,3,3) segment stiffnesses, cdiag / coff (n,3,3) the diagonal and
-    (k, k+1) blocks of dF/dv, kground (n,) the ground spring on z. One pass over the segments:
-    each segment's chord, air and drag serve its spring, its force and its Jacobian blocks."""
+    (k, k+1) blocks of dF/dv, kground (n,) the ground spring on z. Each segment's chord, air and
+    drag serve its spring, its force and its Jacobian blocks."""
+    n = pos.shape[0]
+    for k in range(n):
+        kground[k] = 0.0
+        if jac and (lump != 1 or k == 0 or k == n - 1):  # centred: the segments write the others first
+            for i in range(3):
+                for j in range(3):
+                    cdiag[k, i, j] = 0.0
+                    coff[k, i, j] = 0.0
+    if lump == 1:
+        _centred_forces(pos, vair, tow, tow_vair, mass, seg_len, ea, diam, g, law, cn0, ct0, rho_tab, sound_tab,
+                        force, tension, tow_aero, kseg, cdiag, coff, jac)
+    else:
+        _paper_forces(pos, vair, tow, mass, seg_len, ea, diam, g, law, cn0, ct0, rho_tab, sound_tab, force, tension,
+                      tow_aero, kseg, cdiag, jac)
+    _drogue_and_ground(pos, vair, mass, cda, ground_z, rho_tab, sound_tab, force, cdiag, kground, jac)
+
+
+@njit(cache=True, error_model="numpy")
+def _paper_forces(pos, vair, tow, mass, seg_len, ea, diam, g, law, cn0, ct0, rho_tab, sound_tab, force, tension,
+                  tow_aero, kseg, cdiag, jac):
+    """The paper lumping's springs and drag (``model.cable_forces``): node k + 1 takes segment k's
+    drag at its own velocity, with the segment's chord; one pass over the segments."""
     n = pos.shape[0]
     for k in range(n):
         force[k, 0] = 0.0
         force[k, 1] = 0.0
         force[k, 2] = -mass[k] * g
-        kground[k] = 0.0
-        if jac and (lump != 1 or k == 0 or k == n - 1):  # centred: the loop below writes the others first
-            for i in range(3):
-                for j in range(3):
-                    cdiag[k, i, j] = 0.0
-                    coff[k, i, j] = 0.0
     tow_aero[:] = 0.0
     d = np.empty((3, 3))
     for k in range(n):
         top = k + 1 == n
         if top:
             qx, qy, qz = tow[0], tow[1], tow[2]
-            wx, wy, wz = tow_vair[0], tow_vair[1], tow_vair[2]
         else:
             qx, qy, qz = pos[k + 1, 0], pos[k + 1, 1], pos[k + 1, 2]
-            wx, wy, wz = vair[k + 1, 0], vair[k + 1, 1], vair[k + 1, 2]
         t, ux, uy, uz = _spring(qx - pos[k, 0], qy - pos[k, 1], qz - pos[k, 2], seg_len[k], ea, kseg[k], jac)
         tension[k] = t
         sx, sy, sz = t * ux, t * uy, t * uz
-        if lump == 1:
-            rho, sound = air_at(0.5 * (pos[k, 2] + qz), rho_tab, sound_tab)
-            fx, fy, fz = _segment_aero(0.5 * (vair[k, 0] + wx), 0.5 * (vair[k, 1] + wy), 0.5 * (vair[k, 2] + wz),
-                                       ux, uy, uz, rho, sound, diam, seg_len[k], law, cn0, ct0, jac, d)
-            fx, fy, fz = 0.5 * fx, 0.5 * fy, 0.5 * fz
-            force[k, 0] += sx + fx
-            force[k, 1] += sy + fy
-            force[k, 2] += sz + fz
-            if top:
-                tow_aero[0], tow_aero[1], tow_aero[2] = fx, fy, fz
-            else:
-                force[k + 1, 0] += fx - sx
-                force[k + 1, 1] += fy - sy
-                force[k + 1, 2] += fz - sz
-            if jac:
-                _centred_blocks(k, n, d, cdiag, coff)
-        else:  # paper: node k+1 takes segment k's drag at its own velocity
-            force[k, 0] += sx
-            force[k, 1] += sy
-            force[k, 2] += sz
-            if not top:
-                rho, sound = air_at(pos[k + 1, 2], rho_tab, sound_tab)
-                fx, fy, fz = _segment_aero(wx, wy, wz, ux, uy, uz, rho, sound, diam, seg_len[k], law, cn0, ct0, jac, d)
-                force[k + 1, 0] += fx - sx
-                force[k + 1, 1] += fy - sy
-                force[k + 1, 2] += fz - sz
-                if jac:
-                    for i in range(3):
-                        for j in range(3):
-                            cdiag[k + 1, i, j] += d[i, j]
-    _drogue_and_ground(pos, vair, mass, cda, ground_z, rho_tab, sound_tab, force, cdiag, kground, jac)
+        force[k, 0] += sx
+        force[k, 1] += sy
+        force[k, 2] += sz
+        if top:
+            continue
+        wx, wy, wz = vair[k + 1, 0], vair[k + 1, 1], vair[k + 1, 2]
+        rho, sound = air_at(pos[k + 1, 2], rho_tab, sound_tab)
+        fx, fy, fz = _segment_aero(wx, wy, wz, ux, uy, uz, rho, sound, diam, seg_len[k], law, cn0, ct0, jac, d)
+        force[k + 1, 0] += fx - sx
+        force[k + 1, 1] += fy - sy
+        force[k + 1, 2] += fz - sz
+        if jac:
+            for i in range(3):
+                for j in range(3):
+                    cdiag[k + 1, i, j] += d[i, j]
+
+
+@njit(cache=True, error_model="numpy", fastmath={"contract", "arcp", "nsz"})
+def _chords(pos, vair, tow, tow_vair, seg_len, ea, scr):
+    """Pass 1 of the centred forces, branch-free so that it vectorises: per segment k the unit
+    chord (scr[0:3]), its reciprocal length (scr[3]), the tension (scr[4], zero when slack), the
+    mid altitude (scr[5]) and the mean air-relative velocity of its two end nodes (scr[6:9])."""
+    n = pos.shape[0]
+    for k in range(n - 1):
+        _chord(k, pos[k + 1, 0], pos[k + 1, 1], pos[k + 1, 2], vair[k + 1, 0], vair[k + 1, 1], vair[k + 1, 2], pos,
+               vair, seg_len, ea, scr)
+    _chord(n - 1, tow[0], tow[1], tow[2], tow_vair[0], tow_vair[1], tow_vair[2], pos, vair, seg_len, ea, scr)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _chord(k, qx, qy, qz, wx, wy, wz, pos, vair, seg_len, ea, scr):
+    """``_chords`` for segment k from node k to the point q (velocity w relative to the air)."""
+    dx, dy, dz = qx - pos[k, 0], qy - pos[k, 1], qz - pos[k, 2]
+    l = math.sqrt(dx * dx + dy * dy + dz * dz)
+    il = 1.0 / l
+    scr[0, k], scr[1, k], scr[2, k], scr[3, k] = dx * il, dy * il, dz * il, il
+    scr[4, k] = max(ea / seg_len[k] * (l - seg_len[k]), 0.0)
+    scr[5, k] = 0.5 * (pos[k, 2] + qz)
+    scr[6, k] = 0.5 * (vair[k, 0] + wx)
+    scr[7, k] = 0.5 * (vair[k, 1] + wy)
+    scr[8, k] = 0.5 * (vair[k, 2] + wz)
+
+
+@njit(cache=True, error_model="numpy", fastmath={"contract", "arcp", "nsz"})
+def _centred_forces(pos, vair, tow, tow_vair, mass, seg_len, ea, diam, g, law, cn0, ct0, rho_tab, sound_tab, force,
+                    tension, tow_aero, kseg, cdiag, coff, jac):
+    """The centred lumping's springs and segment drag (``model.cable_forces_centred``) in three
+    passes over the segments: chords and tensions (``_chords``), each segment's air and drag
+    (half to each end; with ``jac`` its stiffness and drag Jacobian blocks), the sums per node."""
+    n = pos.shape[0]
+    scr = np.empty((12, n))
+    _chords(pos, vair, tow, tow_vair, seg_len, ea, scr)
+    d = np.empty((3, 3))
+    for k in range(n):
+        ux, uy, uz = scr[0, k], scr[1, k], scr[2, k]
+        rho, sound = air_at(scr[5, k], rho_tab, sound_tab)
+        fx, fy, fz = _segment_aero(scr[6, k], scr[7, k], scr[8, k], ux, uy, uz, rho, sound, diam, seg_len[k], law, cn0,
+                                   ct0, jac, d)
+        scr[9, k], scr[10, k], scr[11, k] = 0.5 * fx, 0.5 * fy, 0.5 * fz
+        if jac:
+            _stiffness(ux, uy, uz, scr[3, k], scr[4, k], ea / seg_len[k], kseg[k])
+            _centred_blocks(k, n, d, cdiag, coff)
+    for k in range(n):
+        t = scr[4, k]
+        tension[k] = t
+        force[k, 0] = t * scr[0, k] + scr[9, k]
+        force[k, 1] = t * scr[1, k] + scr[10, k]
+        force[k, 2] = t * scr[2, k] + scr[11, k] - mass[k] * g
+    for k in range(1, n):
+        t = scr[4, k - 1]
+        force[k, 0] += scr[9, k - 1] - t * scr[0, k - 1]
+        force[k, 1] += scr[10, k - 1] - t * scr[1, k - 1]
+        force[k, 2] += scr[11, k - 1] - t * scr[2, k - 1]
+    tow_aero[0], tow_aero[1], tow_aero[2] = scr[9, n - 1], scr[10, n - 1], scr[11, n - 1]
+
+
+@njit(cache=True, inline="always")
+def _stiffness(ux, uy, uz, il, t, ka, kout):
+    """dT/dq (3,3) of a segment: (EA / L_s) u u^T + (T / l)(I - u u^T) when taut, zero when slack."""
+    if t <= 0.0:
+        ka, kg = 0.0, 0.0
+    else:
+        kg = t * il
+    kd = ka - kg
+    kout[0, 0] = kd * ux * ux + kg
+    kout[1, 1] = kd * uy * uy + kg
+    kout[2, 2] = kd * uz * uz + kg
+    kout[0, 1] = kout[1, 0] = kd * ux * uy
+    kout[0, 2] = kout[2, 0] = kd * ux * uz
+    kout[1, 2] = kout[2, 1] = kd * uy * uz
 
 
 @njit(cache=True, inline="always")
@@ -422,7 +495,10 @@ def _evaluate(pos, vel, s, dt, p0, v0, p1, v1, wind, z_ref, shear, z_ground, mas
     tow, tow_a, tow_vair, tow_aero = np.empty(3), np.empty(3), np.empty(3), np.empty(3)
     _hermite(s, dt, p0, v0, p1, v1, tow)
     hermite_rates(s, dt, p0, v0, p1, v1, tow_v, tow_a)
-    air_relative_velocity(pos, vel, wind, z_ref, shear, z_ground, vair)
+    if wind[0] == 0.0 and wind[1] == 0.0 and wind[2] == 0.0:
+        vair = vel  # calm: the node velocities are the air-relative ones
+    else:
+        air_relative_velocity(pos, vel, wind, z_ref, shear, z_ground, vair)
     sw = wind_at(tow[2], wind, z_ref, shear, z_ground)
     for i in range(3):
         tow_vair[i] = tow_v[i] - sw * wind[i]
@@ -443,7 +519,7 @@ def _evaluate(pos, vel, s, dt, p0, v0, p1, v1, wind, z_ref, shear, z_ground, mas
 
 
 def workspace(n: int, reuse_steps: int | None = None) -> tuple:
-    """Arrays ``ros2_step`` works in: (vectors (14,n,3), matrices (8,n,3,3), node scalars (5,n),
+    """Arrays ``ros2_step`` works in: (vectors (14,n,3), matrices (9,n,3,3), node scalars (5,n),
     3-vectors (8,3), flags (9,)); the evaluation at the end of the last step and the state, tow
     point, masses and lengths it was made for are kept there (``_cache_valid``). flags: [0] that
     cache valid, [1] gamma h of the factorisation held, [2] steps taken with it, [3] whether the
@@ -451,7 +527,7 @@ def workspace(n: int, reuse_steps: int | None = None) -> tuple:
     [5] the steps one Jacobian serves at most (``reuse_steps``, default ``REUSE_STEPS``; 1: a fresh one every step),
     [6] the towpoint's heading (rad) when it was made, [7] whether the last step reused one,
     [8] the error norm of the first step with it."""
-    return (np.zeros((14, n, 3)), np.zeros((8, n, 3, 3)), np.zeros((5, n)), np.zeros((8, 3)),
+    return (np.zeros((14, n, 3)), np.zeros((9, n, 3, 3)), np.zeros((5, n)), np.zeros((8, 3)),
             np.array([0.0] * 5 + [float(REUSE_STEPS if reuse_steps is None else reuse_steps)] + [0.0] * 3))
 
 
@@ -497,21 +573,34 @@ def _tow_jerk(dt, p0, v0, p1, v1):
 
 
 @njit(cache=True)
-def _time_rate(cdiag, coff, kground, mass, tow_v, tow_a, jerk, out):
-    """v-part of f_t in towpoint-relative coordinates: (C a_tow + K_ground v_tow) / m - jerk."""
-    n = mass.shape[0]
+def _row_sums(cdiag, coff, out):
+    """Per node the sum of its block row of C = dF/dv, C_{k,k-1} + C_kk + C_{k,k+1} (n,3,3): what
+    C a applies to a node when every node has the same acceleration a (``_time_rate``); taken when
+    the Jacobian is factored, so the steps that reuse it do not redo it."""
+    n = cdiag.shape[0]
     for k in range(n):
         for i in range(3):
-            s = 0.0
             for j in range(3):
                 c = cdiag[k, i, j]
                 if k + 1 < n:
                     c += coff[k, i, j]
                 if k > 0:
                     c += coff[k - 1, j, i]
-                s += c * tow_a[j]
-            out[k, i] = s / mass[k] - jerk[i]
-        out[k, 2] -= kground[k] * tow_v[2] / mass[k]
+                out[k, i, j] = c
+
+
+@njit(cache=True)
+def _time_rate(csum, kground, mass, tow_v, tow_a, jerk, out):
+    """v-part of f_t in towpoint-relative coordinates: (C a_tow + K_ground v_tow) / m - jerk
+    (``csum`` the block-row sums of C, ``_row_sums``)."""
+    n = mass.shape[0]
+    a0, a1, a2 = tow_a[0], tow_a[1], tow_a[2]
+    for k in range(n):
+        c = csum[k]
+        im = 1.0 / mass[k]
+        out[k, 0] = (c[0, 0] * a0 + c[0, 1] * a1 + c[0, 2] * a2) * im - jerk[0]
+        out[k, 1] = (c[1, 0] * a0 + c[1, 1] * a1 + c[1, 2] * a2) * im - jerk[1]
+        out[k, 2] = (c[2, 0] * a0 + c[2, 1] * a1 + c[2, 2] * a2 - kground[k] * tow_v[2]) * im - jerk[2]
 
 
 @njit(cache=True, inline="always")
@@ -545,6 +634,7 @@ def ros2_step(pos, vel, s0, h, dt, p0, v0, p1, v1, wind, z_ref, shear, z_ground,
     force, rp, rv, kp1, kv1, kp2, kv2, tmp, ftv, qs, ws, vair = (vec[0], vec[1], vec[2], vec[3], vec[4], vec[5],
                                                                  vec[6], vec[7], vec[8], vec[9], vec[10], vec[11])
     kseg, cdiag, coff, dinv, off, kscr, cscr, cscr2 = mat[0], mat[1], mat[2], mat[3], mat[4], mat[5], mat[6], mat[7]
+    csum = mat[8]
     ten0, kground, gscr = sc[0], sc[1], sc[2]
     tva, pa, tvb, pb, ext_a, ext_b = small[0], small[1], small[2], small[3], small[6], small[7]
     n = pos.shape[0]
@@ -567,6 +657,7 @@ def ros2_step(pos, vel, s0, h, dt, p0, v0, p1, v1, wind, z_ref, shear, z_ground,
     flag[7] = 0.0 if fresh else 1.0
     if fresh or flag[1] != gh:  # else W = I - gamma h J with the J of an earlier step (module docstring)
         factor(mass, kseg, cdiag, coff, kground, gh, dinv, off)
+        _row_sums(cdiag, coff, csum)
         flag[1] = gh
         flag[2] = 0.0
         if fresh:
@@ -582,7 +673,7 @@ def ros2_step(pos, vel, s0, h, dt, p0, v0, p1, v1, wind, z_ref, shear, z_ground,
     ra[0], rj[0] = taa, jerk
     _rotz(ra, rc, -rs)
     _rotz(rj, rc, -rs)
-    _time_rate(cdiag, coff, kground, mass, tva, ra[0], rj[0], ftv)
+    _time_rate(csum, kground, mass, tva, ra[0], rj[0], ftv)
     _rotz(ftv, rc, rs)
     for k in range(n):
         for i in range(3):
