@@ -430,11 +430,13 @@ def bench_top_segment(*, tow_s: float, repeats: int, log) -> dict:
 def bench_simulate(duration_s: float, *, repeats: int = 3, log) -> dict:
     """The "simulate" row (issue 12): ``flighttow simulate --aircraft light --duration D`` (calm,
     default orbit, n = 200, the run's default numerics: centred, implicit) and the same flight
-    ``--no-cable``, each ``repeats`` times (best wall and best CPU time: other load only ever slows
+    ``--no-cable``, both on the default (realistic) sensors and with ``--ideal-sensors``, each ``repeats`` times (best wall and best CPU time: other load only ever slows
     a run) after a short warm-up flight, pinned to one core. The real-time
     factors are the flight loop's (simulated s over the loop's wall and CPU seconds, the loop
     being JSBSim, the autopilot, the cable, the records' telemetry; the design before and the
-    plots after are outside it), with the 1-min load average at the start of each run."""
+    plots after are outside it), with the 1-min load average at the start of each run. The cable's
+    own cost, ``cable_cpu_ms_per_simulated_s``, is the best CPU time with the cable minus the best
+    without, per simulated second (per sensor mode)."""
     import tempfile
 
     from flighttow.cli import build_parser
@@ -453,7 +455,8 @@ def bench_simulate(duration_s: float, *, repeats: int = 3, log) -> dict:
                 return fly_mission(mission_from_args(args), progress=False).record.meta
 
             flight([], 5.0)  # warm-up: JIT caches, JSBSim model files
-            for key, extra in (("cable", []), ("no_cable", ["--no-cable"])):
+            for key, extra in (("cable", []), ("no_cable", ["--no-cable"]), ("cable_ideal_sensors", ["--ideal-sensors"]),
+                               ("no_cable_ideal_sensors", ["--no-cable", "--ideal-sensors"])):
                 load = os.getloadavg()[0] if hasattr(os, "getloadavg") else None
                 log(f"simulate light {duration_s:g} s ({key}, best of {repeats}) ...")
                 metas = [flight(extra, duration_s) for _ in range(repeats)]
@@ -462,6 +465,9 @@ def bench_simulate(duration_s: float, *, repeats: int = 3, log) -> dict:
                 out[key] = {"loop_wall_s": wall, "loop_cpu_s": cpu, "realtime_wall": duration_s / wall,
                             "realtime_cpu": duration_s / cpu, "load_average_1min": load, "repeats": repeats,
                             "loop_cpu_s_all": [m["cpu_s"] for m in metas]}
+            for suffix in ("", "_ideal_sensors"):
+                out["cable_cpu_ms_per_simulated_s" + suffix] = 1e3 * (
+                    out["cable" + suffix]["loop_cpu_s"] - out["no_cable" + suffix]["loop_cpu_s"]) / duration_s
     finally:
         if affinity:
             os.sched_setaffinity(0, affinity)
@@ -529,6 +535,8 @@ def main(argv=None) -> int:
     ap.add_argument("--periodic-compare", action="store_true",
                     help="also time the Newton-Krylov and plain-integration periodic solves (~45 s)")
     ap.add_argument("--no-winch", action="store_true", help="skip the winch deployment row (scripts/bench_winch.py)")
+    ap.add_argument("--simulate-only", action="store_true",
+                    help="only the simulate row (no tow sizes, top segment, periodic or winch rows)")
     ap.add_argument("--blas-threads", type=int, default=1,
                     help="BLAS/LAPACK threads (default 1: OpenBLAS threading slows the small sparse "
                          "eigen-solves 3-6x, more under load; 0 = library default)")
@@ -553,14 +561,18 @@ def main(argv=None) -> int:
         log(f"note: 1-min load average {load0:.2f} before the run (other processes share the cores)")
     rows = []
     t_all = time.perf_counter()
+    if args.simulate_only:
+        args.sizes, args.no_periodic, args.no_winch = [], True, True
     for n in args.sizes:
         log(f"n = {n} ...")
         full = not (args.quick and n >= 1000)
         # MoorDyn at n = 1000 runs near real time: keep its run short
         md_s = 0.0 if (args.no_moordyn or md_version is None) else (min(tow_s, 5.0 if args.quick else 20.0) if n >= 1000 else tow_s)
         rows.append(bench_size(n, full=full, tow_s=tow_s, moordyn_s=md_s, repeats=args.repeats, log=log))
-    log("top segment 1.5 m vs 15 m, n = 200 ...")
-    top = bench_top_segment(tow_s=tow_s, repeats=args.repeats, log=log)
+    top = None
+    if not args.simulate_only:
+        log("top segment 1.5 m vs 15 m, n = 200 ...")
+        top = bench_top_segment(tow_s=tow_s, repeats=args.repeats, log=log)
     periodic = None
     if not args.no_periodic:
         log("periodic state, n = 200 ...")
@@ -608,14 +620,17 @@ def main(argv=None) -> int:
         print(f"periodic n=200: {p['periodic_s']:.2f} s (anderson, levels {p['anderson']['levels']}: "
               f"{p['anderson']['level_period_maps']} period maps; one n=200 period {1e3 * p['period_map_s']:.0f} ms"
               f"{extra}); Floquet 4 multipliers {p['floquet_s']:.2f} s")
-    print(f"top segment n=201 implicit: 1.5 m {top['wall_s_top_1p5m']:.3f} s vs 15 m {top['wall_s_top_15m']:.3f} s "
-          f"for {top['tow_s']:g} s (ratio {top['cost_ratio_1p5_vs_15']:.2f})")
+    if top is not None:
+        print(f"top segment n=201 implicit: 1.5 m {top['wall_s_top_1p5m']:.3f} s vs 15 m {top['wall_s_top_15m']:.3f} s "
+              f"for {top['tow_s']:g} s (ratio {top['cost_ratio_1p5_vs_15']:.2f})")
     if sim is not None:
-        for key in ("cable", "no_cable"):
+        for key in ("cable", "no_cable", "cable_ideal_sensors", "no_cable_ideal_sensors"):
             r = sim[key]
             print(f"simulate light {sim['duration_s']:g} s {key.replace('_', ' ')}: loop {r['loop_wall_s']:.2f} s wall "
                   f"({r['realtime_wall']:.1f}x real time), {r['loop_cpu_s']:.2f} s CPU ({r['realtime_cpu']:.1f}x); "
                   f"load average {r['load_average_1min']}")
+        print(f"simulate light: the cable costs {sim['cable_cpu_ms_per_simulated_s']:.2f} ms CPU per simulated s "
+              f"(realistic sensors), {sim['cable_cpu_ms_per_simulated_s_ideal_sensors']:.2f} ms (ideal sensors)")
     if winch is not None:
         print(f"winch deploy 50 -> 3000 m (tow, n=200 at 3000 m): {winch['realtime_factor']:.0f}x real time (>= 50 -> "
               f"{'ok' if winch['realtime_factor'] >= 50 else 'MISSED'}), reached at {winch['reached_s']:.0f} s, peak "

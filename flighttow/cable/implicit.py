@@ -4,7 +4,8 @@ Equations
 ---------
 The cable of ``flighttow.cable.model`` (either lumping), y = (p, v) per node, dy/dt = f(t, y) with
 f = (v, F(p, v - w(z), p_tow(t)) / m). One step of size h is ROS2 (Verwer, Spee, Blom and
-Hundsdorfer 1999, gamma = 1 + 1/sqrt 2: second order for any matrix W, L-stable):
+Hundsdorfer 1999; second order for any matrix W and any gamma, L-stable for gamma = 1 +- 1/sqrt 2;
+here gamma = 1 - 1/sqrt 2, see below):
 
     W k1 = f(t_n, y_n) + gamma h f_t,                     W = I - gamma h J,
     W k2 = f(t_n + h, y_n + h k1) - 2 k1 - gamma h f_t,
@@ -26,6 +27,16 @@ the 6n x 6n stage system reduces to the 3n x 3n block-tridiagonal system
 (K = dF/dp, C = dF/dv, both block tridiagonal and symmetric), factored once per step by the block
 Thomas algorithm (3 x 3 blocks, O(n)) and solved twice. Segment lengths L_s,k and node masses are
 per segment and per node, so a winch's short top segment needs no special case.
+
+The choice of gamma: on y' = lambda y the step's amplification is R(z) = (1 + (1 - 2 gamma) z) /
+(1 - gamma z)^2 (z = h lambda), whose local error R(z) - e^z = C z^3 + O(z^4) has
+C = 3 gamma^2 - 2 gamma^3 - 1/6: -1.374 for gamma = 1 + 1/sqrt 2, +0.0404 for 1 - 1/sqrt 2, 34
+times smaller. The flight's drogue-path error at the 1/60 s control step is this second-order
+error (it falls 4.6x at half the step), and it fell with gamma from 11.8 cm to 0.42 cm (Orion,
+600 s, against the fine reference of ``scripts/check_cable_substeps.py``; docs/bench.md), at
+the same cost per step. The price: the stage state y_n + h k1 carries the stiff (axial) modes
+with the factor 1 - 1/gamma = -2.41 instead of 0.41, so the error estimate of a stiff transient
+is larger and such steps are split sooner (``reduced_steps``).
 
 Jacobian reuse (W-method): ROS2 keeps its order with any W, so J and its factorisation serve up to
 ``REUSE_STEPS`` (8) steps of one size; the evaluations in between skip the Jacobian. An orbiting
@@ -79,7 +90,8 @@ from .integrate import _Stepper, _hermite, check_state, hermite_rates, towpoint_
 from .numerics import check_integrator, default_integrator
 from .model import GROUND_FRICTION, GROUND_OMEGA_RAD_S, CableModel, air_relative_velocity, wind_at
 
-GAMMA = 1.0 + 1.0 / math.sqrt(2.0)
+GAMMA = 1.0 - 1.0 / math.sqrt(2.0)
+"""ROS2's gamma (module docstring: L-stable, the smaller of the two error constants)."""
 MAX_HALVINGS = 10
 REUSE_STEPS = 8
 """Steps one Jacobian and its factorisation serve at most (a W-method keeps its order with any W)."""
