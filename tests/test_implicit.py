@@ -29,7 +29,7 @@ from flighttow.cable.model import CableModel, cable_forces, hanging_positions, p
 from flighttow.cable.numerics import cable_numerics, default_integrator, default_lumping
 from flighttow.equilibrium import solve_equilibrium
 from flighttow.specs import CableSpec, DrogueSpec, material
-from flighttow.tow import CircularTowpoint
+from flighttow.tow import CircularTowpoint, simulate_tow
 
 
 def _state(lumping, law):
@@ -219,3 +219,17 @@ def test_numerics_context_sets_the_defaults():
     with pytest.raises(ValueError, match="--integrator"):
         make_integrator(model, hanging_positions(model, (0, 0, 4000.0)), integrator="rk4")
     assert not math.isnan(model.towpoint_mass_kg)
+
+
+def test_steady_orbit_at_the_control_step():
+    """The time-stepping error alone: started on the rotating-frame equilibrium (a separate
+    solver, the exact steady state of the same n-node equations), the cable behind Orion's
+    circular towpoint (r = 503.65 m, omega = 0.212 rad/s, L = 3000 m, d = 1.47 mm) stepped at
+    the flight's 1/60 s must stay on it: the drogue within 1 cm vertically and 0.3 cm in radius
+    over 300 s. ROS2's gamma sets this error (module docstring of ``cable.implicit``): 0.41 cm
+    with gamma = 1 - 1/sqrt 2, 13.0 cm with 1 + 1/sqrt 2."""
+    r = simulate_tow(CableSpec(diameter_m=1.4705e-3, n_masses=50), DrogueSpec(), 503.648, 0.212034, 300.0,
+                     start="equilibrium", step_s=1.0 / 60.0, progress=False, lumping="centred", integrator="implicit")
+    d = r.drogue_enu_m
+    assert np.max(np.abs(d[:, 2])) < 0.01  # the equilibrium's drogue is at 0 m
+    assert np.max(np.abs(np.hypot(d[:, 0], d[:, 1]) - r.equilibrium.drogue_radius_m)) < 0.003

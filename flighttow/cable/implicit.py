@@ -75,7 +75,8 @@ Measured against the explicit pull: 0.02 % (light baseline, 0.02 s steps), 0.05 
 Tests: tests/test_implicit.py (forces equal ``cable_forces`` for both lumpings, the analytic
 Jacobian against central differences, the block solver against a dense solve, second-order
 convergence, a 600 s tow against the explicit integrator, slack and ground runs; the reused
-Jacobian against a fresh one every step).
+Jacobian against a fresh one every step; the steady orbit of Orion's cable kept at the 1/60 s
+step within 1 cm of the rotating-frame equilibrium, which gamma = 1 + 1/sqrt 2 misses by 12 cm).
 """
 
 from __future__ import annotations
