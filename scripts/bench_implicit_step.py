@@ -4,7 +4,8 @@
 Times, by CPU time (``time.process_time``, per call in the fastest of 9 chunks of many calls, JIT excluded: the machine is shared), the compiled parts
 of ``flighttow.cable.implicit`` on the light baseline (L = 3000 m, d = 1.27 mm, centred lumping,
 the equilibrium at r = 213.78 m, omega = 0.246 rad/s): the force evaluation ``forces_jacobian``
-without and with the Jacobian (in a compiled loop, so without numba's call overhead), the block
+without and with the Jacobian (in a compiled loop, so without numba's call overhead) and the n
+ISA lookups (density and speed of sound, ``aero.air_at``) one evaluation makes, the block
 factorisation ``factor``, one block solve ``solve``, one stage ``_stage`` (K x plus the solve) and
 ``_k_times``; then
 ``ImplicitCableIntegrator.advance`` at the flight's 1/60 s step along the orbit with a fresh
@@ -29,6 +30,7 @@ from numba import njit
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 from flighttow.cable import implicit as imp  # noqa: E402
+from flighttow.cable.aero import air_at  # noqa: E402
 from flighttow.equilibrium import solve_equilibrium  # noqa: E402
 from flighttow.specs import CableSpec, DrogueSpec  # noqa: E402
 
@@ -56,6 +58,16 @@ def _forces_loop(calls, pos, vair, tow, tow_v, mass, seg_len, ea, diam, cda, g, 
                             sound_tab, lump, force, tension, tow_aero, kseg, cdiag, coff, kground, jac)
 
 
+@njit
+def _air_loop(calls, z, rho_tab, sound_tab):
+    s = 0.0
+    for _ in range(calls):
+        for k in range(z.shape[0]):
+            rho, sound = air_at(z[k], rho_tab, sound_tab)
+            s += rho + sound
+    return s
+
+
 def force_cost(integ, tow, tow_v, calls: int) -> dict:
     """Mean CPU time (us) of one ``forces_jacobian`` without and with the Jacobian, JIT and call overhead excluded."""
     n = integ.model.n
@@ -66,6 +78,9 @@ def force_cost(integ, tow, tow_v, calls: int) -> dict:
         args = (integ.pos, integ.vel, tow, tow_v, integ.mass_kg, integ.segment_lengths_m, *integ._params, *out, jac)
         _forces_loop(1, *args)
         res[name] = _per_call_us(lambda: _forces_loop(100, *args), calls // 100) / 100
+    z, tabs = integ.pos[:, 2].copy(), integ._params[-3:-1]  # the n ISA lookups (density, speed of sound) of one evaluation
+    _air_loop(1, z, *tabs)
+    res["isa_lookups_us"] = _per_call_us(lambda: _air_loop(100, z, *tabs), calls // 100) / 100
     return res
 
 
