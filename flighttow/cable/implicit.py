@@ -46,7 +46,7 @@ spring's K_top in the pull likewise. Unturned, the stiff axial springs of the re
 2 deg off after 8 steps and the pull jitters by 1.9 % RMS at the reuse period (60 s tow of the
 light baseline, n = 50, 0.02 s steps, against the explicit reference at 0.2 L_s / c); turned, the
 pull and drogue path are as close to that reference as with a fresh J every step (0.0121 % RMS,
-1.82 cm either way). A fresh J is taken on the
+1.82 cm either way; these with gamma = 1 + 1/sqrt 2). A fresh J is taken on the
 first step, after a change of step size h (the old one refactored with the new h otherwise), of
 the segment lengths or masses, when the error norm exceeds ``REFRESH_ERROR`` or ``REFRESH_GROWTH``
 times the first step's with the Jacobian in use (the stale W shows in the estimate), or when a segment
@@ -69,8 +69,8 @@ stage equations over the nodes (the internal springs cancel), the top spring's s
 momentum change is h [(T u(y_n) + T u(y*)) / 2 - gamma h K_top (kp1 + kp2)_top / 2],
 y* = y_n + h k1, so the aircraft receives exactly the impulse the cable did (as the explicit
 integrator's substep mean gives it); plus, centred, the trapezoid of the towpoint's half segment.
-Measured against the explicit pull: 0.02 % (light baseline, 0.02 s steps), 0.05 % (Orion's orbit,
-1/60 s) (docs/bench.md).
+Measured against the explicit pull: 0.009 % RMS (light baseline, 0.02 s steps), 0.001 % against the
+converged (Richardson) explicit pull on Orion's orbit, 1/60 s (docs/bench.md, fourth pass).
 
 Tests: tests/test_implicit.py (forces equal ``cable_forces`` for both lumpings, the analytic
 Jacobian against central differences, the block solver against a dense solve, second-order
