@@ -4,7 +4,8 @@ Equations
 ---------
 The cable of ``flighttow.cable.model`` (either lumping), y = (p, v) per node, dy/dt = f(t, y) with
 f = (v, F(p, v - w(z), p_tow(t)) / m). One step of size h is ROS2 (Verwer, Spee, Blom and
-Hundsdorfer 1999, gamma = 1 + 1/sqrt 2: second order for any matrix W, L-stable):
+Hundsdorfer 1999; second order for any matrix W and any gamma, L-stable for gamma = 1 +- 1/sqrt 2;
+here gamma = 1 - 1/sqrt 2, see below):
 
     W k1 = f(t_n, y_n) + gamma h f_t,                     W = I - gamma h J,
     W k2 = f(t_n + h, y_n + h k1) - 2 k1 - gamma h f_t,
@@ -27,6 +28,16 @@ the 6n x 6n stage system reduces to the 3n x 3n block-tridiagonal system
 Thomas algorithm (3 x 3 blocks, O(n)) and solved twice. Segment lengths L_s,k and node masses are
 per segment and per node, so a winch's short top segment needs no special case.
 
+The choice of gamma: on y' = lambda y the step's amplification is R(z) = (1 + (1 - 2 gamma) z) /
+(1 - gamma z)^2 (z = h lambda), whose local error R(z) - e^z = C z^3 + O(z^4) has
+C = 3 gamma^2 - 2 gamma^3 - 1/6: -1.374 for gamma = 1 + 1/sqrt 2, +0.0404 for 1 - 1/sqrt 2, 34
+times smaller. The flight's drogue-path error at the 1/60 s control step is this second-order
+error (it falls 4.6x at half the step), and it fell with gamma from 11.8 cm to 0.42 cm (Orion,
+600 s, against the fine reference of ``scripts/check_cable_substeps.py``; docs/bench.md), at
+the same cost per step. The price: the stage state y_n + h k1 carries the stiff (axial) modes
+with the factor 1 - 1/gamma = -2.41 instead of 0.41, so the error estimate of a stiff transient
+is larger and such steps are split sooner (``reduced_steps``).
+
 Jacobian reuse (W-method): ROS2 keeps its order with any W, so J and its factorisation serve up to
 ``REUSE_STEPS`` (8) steps of one size; the evaluations in between skip the Jacobian. An orbiting
 cable turns nearly rigidly with the towpoint's heading psi, J(t) ~ R J_0 R^T (R the rotation about
@@ -35,7 +46,7 @@ spring's K_top in the pull likewise. Unturned, the stiff axial springs of the re
 2 deg off after 8 steps and the pull jitters by 1.9 % RMS at the reuse period (60 s tow of the
 light baseline, n = 50, 0.02 s steps, against the explicit reference at 0.2 L_s / c); turned, the
 pull and drogue path are as close to that reference as with a fresh J every step (0.0121 % RMS,
-1.82 cm either way). A fresh J is taken on the
+1.82 cm either way; these with gamma = 1 + 1/sqrt 2). A fresh J is taken on the
 first step, after a change of step size h (the old one refactored with the new h otherwise), of
 the segment lengths or masses, when the error norm exceeds ``REFRESH_ERROR`` or ``REFRESH_GROWTH``
 times the first step's with the Jacobian in use (the stale W shows in the estimate), or when a segment
@@ -58,13 +69,14 @@ stage equations over the nodes (the internal springs cancel), the top spring's s
 momentum change is h [(T u(y_n) + T u(y*)) / 2 - gamma h K_top (kp1 + kp2)_top / 2],
 y* = y_n + h k1, so the aircraft receives exactly the impulse the cable did (as the explicit
 integrator's substep mean gives it); plus, centred, the trapezoid of the towpoint's half segment.
-Measured against the explicit pull: 0.02 % (light baseline, 0.02 s steps), 0.05 % (Orion's orbit,
-1/60 s) (docs/bench.md).
+Measured against the explicit pull: 0.009 % RMS (light baseline, 0.02 s steps), 0.001 % against the
+converged (Richardson) explicit pull on Orion's orbit, 1/60 s (docs/bench.md, fourth pass).
 
 Tests: tests/test_implicit.py (forces equal ``cable_forces`` for both lumpings, the analytic
 Jacobian against central differences, the block solver against a dense solve, second-order
 convergence, a 600 s tow against the explicit integrator, slack and ground runs; the reused
-Jacobian against a fresh one every step).
+Jacobian against a fresh one every step; the steady orbit of Orion's cable kept at the 1/60 s
+step within 1 cm of the rotating-frame equilibrium, which gamma = 1 + 1/sqrt 2 misses by 12 cm).
 """
 
 from __future__ import annotations
@@ -74,12 +86,13 @@ import math
 import numpy as np
 from numba import njit
 
-from .aero import air_at, crossflow_cn, segment_force, skin_friction_cf
+from .aero import air_at, crossflow_cn, skin_friction_cf
 from .integrate import _Stepper, _hermite, check_state, hermite_rates, towpoint_pull
 from .numerics import check_integrator, default_integrator
 from .model import GROUND_FRICTION, GROUND_OMEGA_RAD_S, CableModel, air_relative_velocity, wind_at
 
-GAMMA = 1.0 + 1.0 / math.sqrt(2.0)
+GAMMA = 1.0 - 1.0 / math.sqrt(2.0)
+"""ROS2's gamma (module docstring: L-stable, the smaller of the two error constants)."""
 MAX_HALVINGS = 10
 REUSE_STEPS = 8
 """Steps one Jacobian and its factorisation serve at most (a W-method keeps its order with any W)."""
@@ -89,39 +102,50 @@ REFRESH_GROWTH = 1.5
 """So does an error norm above this multiple of the first step's with the Jacobian in use."""
 
 
-@njit(cache=True, inline="always")
-def _drag_jac(vx, vy, vz, ux, uy, uz, rho, sound, diam, length, law, cn0, ct0, out):
-    """The Jacobian dF/dv (3,3, symmetric) of ``aero.segment_force`` with the coefficients frozen."""
+@njit(cache=True, inline="always", error_model="numpy")
+def _segment_aero(vx, vy, vz, ux, uy, uz, rho, sound, diam, length, law, cn0, ct0, jac, d):
+    """Force of ``aero.segment_force`` on one segment, returned as (fx, fy, fz), and, with ``jac``,
+    its Jacobian dF/dv (3,3, symmetric, the coefficients frozen) in ``d``; the projections, speeds
+    and coefficients are computed once for both (one reciprocal of the speed of sound)."""
     vp = vx * ux + vy * uy + vz * uz
     nx, ny, nz = vx - vp * ux, vy - vp * uy, vz - vp * uz
     vn = math.sqrt(nx * nx + ny * ny + nz * nz)
-    vm = math.sqrt(vx * vx + vy * vy + vz * vz)
     k = 0.5 * rho * diam * length
     if law == 1:
-        b, a, ct = k * cn0, 0.0, 2.0 * k * ct0 * abs(vp)
+        b, a, vm = k * cn0, 0.0, 0.0
+        c = k * ct0 * abs(vp)
+        ct = 2.0 * c
+        fa = c * vp  # the tangential drag along u
     else:
-        a = k * skin_friction_cf(abs(vp) / sound)
-        b = k * crossflow_cn(vn / sound)
-        ct = 0.0
+        vm = math.sqrt(vx * vx + vy * vy + vz * vz)
+        isound = 1.0 / sound
+        a = k * skin_friction_cf(abs(vp) * isound)
+        b = k * crossflow_cn(vn * isound)
+        ct, fa = 0.0, 0.0
     bn = b * vn
-    bi = b / vn if vn > 0.0 else 0.0
     am = a * vm
-    ai = a / vm if vm > 0.0 else 0.0
-    w = ct - bn  # coefficient of u u^T
-    out[0, 0] = -(bn + am + w * ux * ux + bi * nx * nx + ai * vx * vx)
-    out[1, 1] = -(bn + am + w * uy * uy + bi * ny * ny + ai * vy * vy)
-    out[2, 2] = -(bn + am + w * uz * uz + bi * nz * nz + ai * vz * vz)
-    out[0, 1] = out[1, 0] = -(w * ux * uy + bi * nx * ny + ai * vx * vy)
-    out[0, 2] = out[2, 0] = -(w * ux * uz + bi * nx * nz + ai * vx * vz)
-    out[1, 2] = out[2, 1] = -(w * uy * uz + bi * ny * nz + ai * vy * vz)
+    fx, fy, fz = -(am * vx + bn * nx + fa * ux), -(am * vy + bn * ny + fa * uy), -(am * vz + bn * nz + fa * uz)
+    if jac:
+        bi = b / vn if vn > 0.0 else 0.0
+        ai = a / vm if vm > 0.0 else 0.0
+        w = ct - bn  # coefficient of u u^T
+        d[0, 0] = -(bn + am + w * ux * ux + bi * nx * nx + ai * vx * vx)
+        d[1, 1] = -(bn + am + w * uy * uy + bi * ny * ny + ai * vy * vy)
+        d[2, 2] = -(bn + am + w * uz * uz + bi * nz * nz + ai * vz * vz)
+        d[0, 1] = d[1, 0] = -(w * ux * uy + bi * nx * ny + ai * vx * vy)
+        d[0, 2] = d[2, 0] = -(w * ux * uz + bi * nx * nz + ai * vx * vz)
+        d[1, 2] = d[2, 1] = -(w * uy * uz + bi * ny * nz + ai * vy * vz)
+    return fx, fy, fz
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def _spring(dx, dy, dz, ls, ea, kout, jac):
     """Tension, unit vector and (with ``jac``) stiffness dT/dq (3,3) of a segment with chord (dx, dy, dz)."""
     l = math.sqrt(dx * dx + dy * dy + dz * dz)
-    ux, uy, uz = dx / l, dy / l, dz / l
-    t = ea / ls * (l - ls)
+    il = 1.0 / l
+    ux, uy, uz = dx * il, dy * il, dz * il
+    ka = ea / ls
+    t = ka * (l - ls)
     if not jac:
         return max(t, 0.0), ux, uy, uz
     if t <= 0.0:
@@ -129,85 +153,169 @@ def _spring(dx, dy, dz, ls, ea, kout, jac):
             for j in range(3):
                 kout[i, j] = 0.0
         return 0.0, ux, uy, uz
-    u = (ux, uy, uz)
-    ka = ea / ls
-    kg = t / l
-    for i in range(3):
-        for j in range(3):
-            kout[i, j] = (ka - kg) * u[i] * u[j] + (kg if i == j else 0.0)
+    kg = t * il
+    kd = ka - kg
+    kout[0, 0] = kd * ux * ux + kg
+    kout[1, 1] = kd * uy * uy + kg
+    kout[2, 2] = kd * uz * uz + kg
+    kout[0, 1] = kout[1, 0] = kd * ux * uy
+    kout[0, 2] = kout[2, 0] = kd * ux * uz
+    kout[1, 2] = kout[2, 1] = kd * uy * uz
     return t, ux, uy, uz
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def forces_jacobian(pos, vair, tow, tow_vair, mass, seg_len, ea, diam, cda, g, ground_z, law, cn0, ct0, rho_tab,
                     sound_tab, lump, force, tension, tow_aero, kseg, cdiag, coff, kground, jac):
     """Forces (as ``model.cable_forces``, per-segment lengths ``seg_len``) and, with ``jac``, the
     Jacobian blocks: kseg (n,3,3) segment stiffnesses, cdiag / coff (n,3,3) the diagonal and
-    (k, k+1) blocks of dF/dv, kground (n,) the ground spring on z."""
+    (k, k+1) blocks of dF/dv, kground (n,) the ground spring on z. Each segment's chord, air and
+    drag serve its spring, its force and its Jacobian blocks."""
     n = pos.shape[0]
-    tmp = np.empty(3)
     for k in range(n):
-        force[k, 0] = 0.0
-        force[k, 1] = 0.0
-        force[k, 2] = -mass[k] * g
         kground[k] = 0.0
-        if jac and (lump != 1 or k == 0 or k == n - 1):  # centred: the loop below writes the others first
+        if jac and (lump != 1 or k == 0 or k == n - 1):  # centred: the segments write the others first
             for i in range(3):
                 for j in range(3):
                     cdiag[k, i, j] = 0.0
                     coff[k, i, j] = 0.0
+    if lump == 1:
+        _centred_forces(pos, vair, tow, tow_vair, mass, seg_len, ea, diam, g, law, cn0, ct0, rho_tab, sound_tab,
+                        force, tension, tow_aero, kseg, cdiag, coff, jac)
+    else:
+        _paper_forces(pos, vair, tow, mass, seg_len, ea, diam, g, law, cn0, ct0, rho_tab, sound_tab, force, tension,
+                      tow_aero, kseg, cdiag, jac)
+    _drogue_and_ground(pos, vair, mass, cda, ground_z, rho_tab, sound_tab, force, cdiag, kground, jac)
+
+
+@njit(cache=True, error_model="numpy")
+def _paper_forces(pos, vair, tow, mass, seg_len, ea, diam, g, law, cn0, ct0, rho_tab, sound_tab, force, tension,
+                  tow_aero, kseg, cdiag, jac):
+    """The paper lumping's springs and drag (``model.cable_forces``): node k + 1 takes segment k's
+    drag at its own velocity, with the segment's chord; one pass over the segments."""
+    n = pos.shape[0]
+    for k in range(n):
+        force[k, 0] = 0.0
+        force[k, 1] = 0.0
+        force[k, 2] = -mass[k] * g
     tow_aero[:] = 0.0
     d = np.empty((3, 3))
     for k in range(n):
         top = k + 1 == n
         if top:
             qx, qy, qz = tow[0], tow[1], tow[2]
-            wx, wy, wz = tow_vair[0], tow_vair[1], tow_vair[2]
         else:
             qx, qy, qz = pos[k + 1, 0], pos[k + 1, 1], pos[k + 1, 2]
-            wx, wy, wz = vair[k + 1, 0], vair[k + 1, 1], vair[k + 1, 2]
         t, ux, uy, uz = _spring(qx - pos[k, 0], qy - pos[k, 1], qz - pos[k, 2], seg_len[k], ea, kseg[k], jac)
         tension[k] = t
-        force[k, 0] += t * ux
-        force[k, 1] += t * uy
-        force[k, 2] += t * uz
-        if not top:
-            force[k + 1, 0] -= t * ux
-            force[k + 1, 1] -= t * uy
-            force[k + 1, 2] -= t * uz
-        if lump == 1:
-            rho, sound = air_at(0.5 * (pos[k, 2] + qz), rho_tab, sound_tab)
-            mx, my, mz = 0.5 * (vair[k, 0] + wx), 0.5 * (vair[k, 1] + wy), 0.5 * (vair[k, 2] + wz)
-            segment_force(mx, my, mz, ux, uy, uz, rho, sound, diam, seg_len[k], law, cn0, ct0, tmp)
+        sx, sy, sz = t * ux, t * uy, t * uz
+        force[k, 0] += sx
+        force[k, 1] += sy
+        force[k, 2] += sz
+        if top:
+            continue
+        wx, wy, wz = vair[k + 1, 0], vair[k + 1, 1], vair[k + 1, 2]
+        rho, sound = air_at(pos[k + 1, 2], rho_tab, sound_tab)
+        fx, fy, fz = _segment_aero(wx, wy, wz, ux, uy, uz, rho, sound, diam, seg_len[k], law, cn0, ct0, jac, d)
+        force[k + 1, 0] += fx - sx
+        force[k + 1, 1] += fy - sy
+        force[k + 1, 2] += fz - sz
+        if jac:
             for i in range(3):
-                force[k, i] += 0.5 * tmp[i]
-                if top:
-                    tow_aero[i] = 0.5 * tmp[i]
+                for j in range(3):
+                    cdiag[k + 1, i, j] += d[i, j]
+
+
+@njit(cache=True, error_model="numpy", fastmath={"contract", "arcp", "nsz"})
+def _chords(pos, vair, tow, tow_vair, seg_len, ea, scr):
+    """Pass 1 of the centred forces, branch-free so that it vectorises: per segment k the unit
+    chord (scr[0:3]), its reciprocal length (scr[3]), the tension (scr[4], zero when slack), the
+    mid altitude (scr[5]) and the mean air-relative velocity of its two end nodes (scr[6:9])."""
+    n = pos.shape[0]
+    for k in range(n - 1):
+        _chord(k, pos[k + 1, 0], pos[k + 1, 1], pos[k + 1, 2], vair[k + 1, 0], vair[k + 1, 1], vair[k + 1, 2], pos,
+               vair, seg_len, ea, scr)
+    _chord(n - 1, tow[0], tow[1], tow[2], tow_vair[0], tow_vair[1], tow_vair[2], pos, vair, seg_len, ea, scr)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _chord(k, qx, qy, qz, wx, wy, wz, pos, vair, seg_len, ea, scr):
+    """``_chords`` for segment k from node k to the point q (velocity w relative to the air)."""
+    dx, dy, dz = qx - pos[k, 0], qy - pos[k, 1], qz - pos[k, 2]
+    l = math.sqrt(dx * dx + dy * dy + dz * dz)
+    il = 1.0 / l
+    scr[0, k], scr[1, k], scr[2, k], scr[3, k] = dx * il, dy * il, dz * il, il
+    scr[4, k] = max(ea / seg_len[k] * (l - seg_len[k]), 0.0)
+    scr[5, k] = 0.5 * (pos[k, 2] + qz)
+    scr[6, k] = 0.5 * (vair[k, 0] + wx)
+    scr[7, k] = 0.5 * (vair[k, 1] + wy)
+    scr[8, k] = 0.5 * (vair[k, 2] + wz)
+
+
+@njit(cache=True, error_model="numpy", fastmath={"contract", "arcp", "nsz"})
+def _centred_forces(pos, vair, tow, tow_vair, mass, seg_len, ea, diam, g, law, cn0, ct0, rho_tab, sound_tab, force,
+                    tension, tow_aero, kseg, cdiag, coff, jac):
+    """The centred lumping's springs and segment drag (``model.cable_forces_centred``) in three
+    passes over the segments: chords and tensions (``_chords``), each segment's air and drag
+    (half to each end; with ``jac`` its stiffness and drag Jacobian blocks), the sums per node."""
+    n = pos.shape[0]
+    scr = np.empty((12, n))
+    _chords(pos, vair, tow, tow_vair, seg_len, ea, scr)
+    d = np.empty((3, 3))
+    for k in range(n):
+        ux, uy, uz = scr[0, k], scr[1, k], scr[2, k]
+        rho, sound = air_at(scr[5, k], rho_tab, sound_tab)
+        fx, fy, fz = _segment_aero(scr[6, k], scr[7, k], scr[8, k], ux, uy, uz, rho, sound, diam, seg_len[k], law, cn0,
+                                   ct0, jac, d)
+        scr[9, k], scr[10, k], scr[11, k] = 0.5 * fx, 0.5 * fy, 0.5 * fz
+        if jac:
+            _stiffness(ux, uy, uz, scr[3, k], scr[4, k], ea / seg_len[k], kseg[k])
+            _centred_blocks(k, n, d, cdiag, coff)
+    for k in range(n):
+        t = scr[4, k]
+        tension[k] = t
+        force[k, 0] = t * scr[0, k] + scr[9, k]
+        force[k, 1] = t * scr[1, k] + scr[10, k]
+        force[k, 2] = t * scr[2, k] + scr[11, k] - mass[k] * g
+    for k in range(1, n):
+        t = scr[4, k - 1]
+        force[k, 0] += scr[9, k - 1] - t * scr[0, k - 1]
+        force[k, 1] += scr[10, k - 1] - t * scr[1, k - 1]
+        force[k, 2] += scr[11, k - 1] - t * scr[2, k - 1]
+    tow_aero[0], tow_aero[1], tow_aero[2] = scr[9, n - 1], scr[10, n - 1], scr[11, n - 1]
+
+
+@njit(cache=True, inline="always")
+def _stiffness(ux, uy, uz, il, t, ka, kout):
+    """dT/dq (3,3) of a segment: (EA / L_s) u u^T + (T / l)(I - u u^T) when taut, zero when slack."""
+    if t <= 0.0:
+        ka, kg = 0.0, 0.0
+    else:
+        kg = t * il
+    kd = ka - kg
+    kout[0, 0] = kd * ux * ux + kg
+    kout[1, 1] = kd * uy * uy + kg
+    kout[2, 2] = kd * uz * uz + kg
+    kout[0, 1] = kout[1, 0] = kd * ux * uy
+    kout[0, 2] = kout[2, 0] = kd * ux * uz
+    kout[1, 2] = kout[2, 1] = kd * uy * uz
+
+
+@njit(cache=True, inline="always")
+def _centred_blocks(k, n, d, cdiag, coff):
+    """Add segment k's drag Jacobian d (its force at the mean velocity, half to each end) to the
+    blocks of nodes k and k + 1: a quarter of d in each of the four."""
+    top = k + 1 == n
+    for i in range(3):
+        for j in range(3):
+            q = 0.25 * d[i, j]
+            cdiag[k, i, j] += q
+            if not top:  # segment k is the first to add to node k + 1 (zeroed above for the top node only)
+                if k + 2 == n:
+                    cdiag[k + 1, i, j] += q
                 else:
-                    force[k + 1, i] += 0.5 * tmp[i]
-            if jac:
-                _drag_jac(mx, my, mz, ux, uy, uz, rho, sound, diam, seg_len[k], law, cn0, ct0, d)
-                for i in range(3):
-                    for j in range(3):
-                        q = 0.25 * d[i, j]
-                        cdiag[k, i, j] += q
-                        if not top:  # segment k is the first to add to node k + 1 (zeroed above for the top node only)
-                            if k + 2 == n:
-                                cdiag[k + 1, i, j] += q
-                            else:
-                                cdiag[k + 1, i, j] = q
-                            coff[k, i, j] = q
-        elif not top:  # paper: node k+1 takes segment k's drag at its own velocity
-            rho, sound = air_at(pos[k + 1, 2], rho_tab, sound_tab)
-            segment_force(wx, wy, wz, ux, uy, uz, rho, sound, diam, seg_len[k], law, cn0, ct0, tmp)
-            for i in range(3):
-                force[k + 1, i] += tmp[i]
-            if jac:
-                _drag_jac(wx, wy, wz, ux, uy, uz, rho, sound, diam, seg_len[k], law, cn0, ct0, d)
-                for i in range(3):
-                    for j in range(3):
-                        cdiag[k + 1, i, j] += d[i, j]
-    _drogue_and_ground(pos, vair, mass, cda, ground_z, rho_tab, sound_tab, force, cdiag, kground, jac)
+                    cdiag[k + 1, i, j] = q
+                coff[k, i, j] = q
 
 
 @njit(cache=True)
@@ -400,7 +508,10 @@ def _evaluate(pos, vel, s, dt, p0, v0, p1, v1, wind, z_ref, shear, z_ground, mas
     tow, tow_a, tow_vair, tow_aero = np.empty(3), np.empty(3), np.empty(3), np.empty(3)
     _hermite(s, dt, p0, v0, p1, v1, tow)
     hermite_rates(s, dt, p0, v0, p1, v1, tow_v, tow_a)
-    air_relative_velocity(pos, vel, wind, z_ref, shear, z_ground, vair)
+    if wind[0] == 0.0 and wind[1] == 0.0 and wind[2] == 0.0:
+        vair = vel  # calm: the node velocities are the air-relative ones
+    else:
+        air_relative_velocity(pos, vel, wind, z_ref, shear, z_ground, vair)
     sw = wind_at(tow[2], wind, z_ref, shear, z_ground)
     for i in range(3):
         tow_vair[i] = tow_v[i] - sw * wind[i]
@@ -421,7 +532,7 @@ def _evaluate(pos, vel, s, dt, p0, v0, p1, v1, wind, z_ref, shear, z_ground, mas
 
 
 def workspace(n: int, reuse_steps: int | None = None) -> tuple:
-    """Arrays ``ros2_step`` works in: (vectors (14,n,3), matrices (8,n,3,3), node scalars (5,n),
+    """Arrays ``ros2_step`` works in: (vectors (14,n,3), matrices (9,n,3,3), node scalars (5,n),
     3-vectors (8,3), flags (9,)); the evaluation at the end of the last step and the state, tow
     point, masses and lengths it was made for are kept there (``_cache_valid``). flags: [0] that
     cache valid, [1] gamma h of the factorisation held, [2] steps taken with it, [3] whether the
@@ -429,7 +540,7 @@ def workspace(n: int, reuse_steps: int | None = None) -> tuple:
     [5] the steps one Jacobian serves at most (``reuse_steps``, default ``REUSE_STEPS``; 1: a fresh one every step),
     [6] the towpoint's heading (rad) when it was made, [7] whether the last step reused one,
     [8] the error norm of the first step with it."""
-    return (np.zeros((14, n, 3)), np.zeros((8, n, 3, 3)), np.zeros((5, n)), np.zeros((8, 3)),
+    return (np.zeros((14, n, 3)), np.zeros((9, n, 3, 3)), np.zeros((5, n)), np.zeros((8, 3)),
             np.array([0.0] * 5 + [float(REUSE_STEPS if reuse_steps is None else reuse_steps)] + [0.0] * 3))
 
 
@@ -475,21 +586,34 @@ def _tow_jerk(dt, p0, v0, p1, v1):
 
 
 @njit(cache=True)
-def _time_rate(cdiag, coff, kground, mass, tow_v, tow_a, jerk, out):
-    """v-part of f_t in towpoint-relative coordinates: (C a_tow + K_ground v_tow) / m - jerk."""
-    n = mass.shape[0]
+def _row_sums(cdiag, coff, out):
+    """Per node the sum of its block row of C = dF/dv, C_{k,k-1} + C_kk + C_{k,k+1} (n,3,3): what
+    C a applies to a node when every node has the same acceleration a (``_time_rate``); taken when
+    the Jacobian is factored, so the steps that reuse it do not redo it."""
+    n = cdiag.shape[0]
     for k in range(n):
         for i in range(3):
-            s = 0.0
             for j in range(3):
                 c = cdiag[k, i, j]
                 if k + 1 < n:
                     c += coff[k, i, j]
                 if k > 0:
                     c += coff[k - 1, j, i]
-                s += c * tow_a[j]
-            out[k, i] = s / mass[k] - jerk[i]
-        out[k, 2] -= kground[k] * tow_v[2] / mass[k]
+                out[k, i, j] = c
+
+
+@njit(cache=True)
+def _time_rate(csum, kground, mass, tow_v, tow_a, jerk, out):
+    """v-part of f_t in towpoint-relative coordinates: (C a_tow + K_ground v_tow) / m - jerk
+    (``csum`` the block-row sums of C, ``_row_sums``)."""
+    n = mass.shape[0]
+    a0, a1, a2 = tow_a[0], tow_a[1], tow_a[2]
+    for k in range(n):
+        c = csum[k]
+        im = 1.0 / mass[k]
+        out[k, 0] = (c[0, 0] * a0 + c[0, 1] * a1 + c[0, 2] * a2) * im - jerk[0]
+        out[k, 1] = (c[1, 0] * a0 + c[1, 1] * a1 + c[1, 2] * a2) * im - jerk[1]
+        out[k, 2] = (c[2, 0] * a0 + c[2, 1] * a1 + c[2, 2] * a2 - kground[k] * tow_v[2]) * im - jerk[2]
 
 
 @njit(cache=True, inline="always")
@@ -523,6 +647,7 @@ def ros2_step(pos, vel, s0, h, dt, p0, v0, p1, v1, wind, z_ref, shear, z_ground,
     force, rp, rv, kp1, kv1, kp2, kv2, tmp, ftv, qs, ws, vair = (vec[0], vec[1], vec[2], vec[3], vec[4], vec[5],
                                                                  vec[6], vec[7], vec[8], vec[9], vec[10], vec[11])
     kseg, cdiag, coff, dinv, off, kscr, cscr, cscr2 = mat[0], mat[1], mat[2], mat[3], mat[4], mat[5], mat[6], mat[7]
+    csum = mat[8]
     ten0, kground, gscr = sc[0], sc[1], sc[2]
     tva, pa, tvb, pb, ext_a, ext_b = small[0], small[1], small[2], small[3], small[6], small[7]
     n = pos.shape[0]
@@ -545,6 +670,7 @@ def ros2_step(pos, vel, s0, h, dt, p0, v0, p1, v1, wind, z_ref, shear, z_ground,
     flag[7] = 0.0 if fresh else 1.0
     if fresh or flag[1] != gh:  # else W = I - gamma h J with the J of an earlier step (module docstring)
         factor(mass, kseg, cdiag, coff, kground, gh, dinv, off)
+        _row_sums(cdiag, coff, csum)
         flag[1] = gh
         flag[2] = 0.0
         if fresh:
@@ -560,7 +686,7 @@ def ros2_step(pos, vel, s0, h, dt, p0, v0, p1, v1, wind, z_ref, shear, z_ground,
     ra[0], rj[0] = taa, jerk
     _rotz(ra, rc, -rs)
     _rotz(rj, rc, -rs)
-    _time_rate(cdiag, coff, kground, mass, tva, ra[0], rj[0], ftv)
+    _time_rate(csum, kground, mass, tva, ra[0], rj[0], ftv)
     _rotz(ftv, rc, rs)
     for k in range(n):
         for i in range(3):
