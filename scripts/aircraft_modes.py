@@ -14,15 +14,18 @@ both trimmed by ``flighttow.flight.held_trim`` (JSBSim's equations with the rigi
 the engines, governors and actuators running: JSBSim's own ``do_trim`` does not trim the
 constant-speed propellers, and its turn trim fails for all three at the orbits' 51-67 deg banks).
 
-JSBSim's own linearisation (``jsbsim.FGLinearization``: central differences of its state
-derivatives, controls fixed, the FCS actuators not in the state) gives A over the states
-(Vt, alpha, theta, q, beta, phi, p, psi, r, lat, lon, alt). Heading, position and altitude are
-dropped (neutral, or the slow density coupling), leaving the rigid-body 8 x 8 whose eigenvalues
-are the modes. Each eigenvalue is classed by its eigenvector (Vt scaled by 1/V so every state is
-in radians): longitudinal if the (Vt, alpha, theta, q) part dominates, else lateral; the two
-fastest longitudinal roots are the short period, the two slowest the phugoid; the lateral
-complex pair is the Dutch roll, the fastest lateral real root the roll mode, the slowest the
-spiral.
+The linearisation is ``flighttow.flight.held_linear``: central differences of JSBSim's own
+body-axis accelerations (and the Euler kinematics) over the rigid-body states (u, w, q, theta,
+v, p, r, phi), controls fixed, the powerplant quasi-steady (engines, governor and actuators
+settle 16 s at every perturbed state with the rigid body held). JSBSim's ``FGLinearization`` is
+not used: it re-runs a 1000-frame trim-mode engine march for each of its ~1000 perturbations and
+did not finish in 50 min on the propeller models (see ``held_linear``). Heading, position and
+altitude are left out (neutral, or the slow density coupling). Each eigenvalue is classed by its
+eigenvector (velocities over V, so every state is in radians): longitudinal if the (u, w, q,
+theta) part dominates, else lateral; the two fastest longitudinal roots are the short period,
+the two slowest the phugoid; the lateral complex pair is the Dutch roll, the fastest lateral
+real root the roll mode, the slowest the spiral (in the turn, where the axes couple, by the
+rule in ``classify``).
 
 MIL-F-8785C levels (Class I light, Class III heavy transport, Class IV fighter; Flight Phase
 Category B, the loiter/cruise phases an orbit belongs to):
@@ -55,34 +58,12 @@ sys.path.insert(0, str(ROOT))
 
 from flighttow.flight.aircraft_gen import ROOT_DIR  # noqa: E402
 from flighttow.flight.orbit_plan import default_orbit  # noqa: E402
-from flighttow.units import FT  # noqa: E402
 
-KEEP = ("Vt", "Alpha", "Theta", "Q", "Beta", "Phi", "P", "R")
-LONG = ("Vt", "Alpha", "Theta", "Q")
 MIL_CLASS = {"light": "I", "orion": "III", "fighter": "IV"}
 
 
-def _trimmed_fdm(name: str, h_m: float, v_m_s: float, phi_rad: float):
-    """A JSBSim instance of ``name`` trimmed level (phi 0) or in the turn of Euler roll ``phi_rad``."""
-    import jsbsim
-
-    f = jsbsim.FGFDMExec(str(ROOT_DIR))
-    f.set_debug_level(0)
-    f.load_model(name)
-    for k, val in (("lat-geod-deg", 45.0), ("long-gc-deg", 0.0), ("h-sl-ft", h_m / FT), ("vt-fps", v_m_s / FT),
-                   ("psi-true-deg", 0.0), ("gamma-deg", 0.0), ("phi-rad", phi_rad)):
-        f[f"ic/{k}"] = val
-    f["propulsion/fuel_freeze"] = 1
-    f.run_ic()
-    f["propulsion/set-running"] = -1
-    f["fcs/throttle-cmd-norm"] = 0.6
-    with contextlib.redirect_stdout(None):
-        f.do_trim(5 if phi_rad else 1)
-    return f
-
-
-def _held_trim_fdm(name: str, h_m: float, v_m_s: float, turn_rate_rad_s: float):
-    """A JSBSim instance left at the held-body trim (straight, or the right turn at ``turn_rate_rad_s``)."""
+def _held_trim(name: str, h_m: float, v_m_s: float, turn_rate_rad_s: float):
+    """(probe, HeldTrim): a JSBSim probe left at the held-body trim (straight, or the right turn)."""
     from flighttow.flight.held_trim import held_level_trim
     from flighttow.flight.jsbsim_fdm import JSBSimProbe
     from flighttow.units import G0
@@ -93,43 +74,14 @@ def _held_trim_fdm(name: str, h_m: float, v_m_s: float, turn_rate_rad_s: float):
     tr = held_level_trim(probe, h_m, v_m_s, x0=x0, turn_rate_rad_s=turn_rate_rad_s)
     if not tr.converged:
         raise RuntimeError(f"{name}: held trim did not converge (residual {tr.residual:.2g})")
-    return probe.fdm
+    return probe, tr
 
 
-def _turn_fdm(name: str, orbit: dict):
-    """A JSBSim instance on the orbit's circle in the point-mass steady turn (no cable)."""
-    from flighttow.flight.autopilot import OrbitCommand
-    from flighttow.flight.cosim import start_on_orbit
-    from flighttow.flight.jsbsim_fdm import JSBSimAircraft, LocalFrame
-    from flighttow.specs import aircraft
+def _linear_modes(probe) -> list:
+    """[(eigenvalue, longitudinal share)] of ``held_linear``'s 8 x 8 at the probe's trim."""
+    from flighttow.flight import held_linear
 
-    r = orbit["radius_m"]
-    cmd = OrbitCommand((0.0, 0.0), r, orbit["altitude_m"], orbit["omega_rad_s"] * r, 1)
-    fdm = JSBSimAircraft(name, LocalFrame(45.0, 0.0, 0.0), root=ROOT_DIR)
-    start_on_orbit(fdm, aircraft(name), cmd)
-    fdm.refresh()
-    return fdm.fdm
-
-
-def _linear_modes(f, v_m_s: float) -> list:
-    """[(eigenvalue, longitudinal share)] of JSBSim's linearisation on the rigid-body states."""
-    import jsbsim
-
-    lin = jsbsim.FGLinearization(f)
-    names = list(lin.x_names)
-    idx = [names.index(n) for n in KEEP]
-    a = np.array(lin.system_matrix)[np.ix_(idx, idx)]
-    scale = np.array([1.0 / (v_m_s / FT)] + [1.0] * 7)  # Vt (ft/s) -> fraction of V, the rest radians
-    a_s = (a * scale[:, None]) / scale[None, :]
-    if not np.isfinite(a_s).all():
-        return []
-    lam, vec = np.linalg.eig(a_s)
-    out = []
-    for k in range(len(lam)):
-        mag = np.abs(vec[:, k])
-        share = float(np.sum(mag[:4] ** 2) / np.sum(mag**2))
-        out.append((complex(lam[k]), share))
-    return out
+    return held_linear.modes(held_linear.system_matrix(probe, held_linear.trim_state(probe)))
 
 
 def classify(modes: list) -> dict:
@@ -229,11 +181,12 @@ def aircraft_modes(name: str) -> dict:
     v = r * orb["omega_rad_s"]
     res = {"aircraft": name, "mil_class": MIL_CLASS.get(name), "altitude_m": h, "airspeed_m_s": v}
     for case in ("level", "turn"):
-        f = _held_trim_fdm(name, h, v, orb["omega_rad_s"] if case == "turn" else 0.0)
-        qs = f["aero/qbar-psf"] * f["metrics/Sw-sqft"]
-        res[case] = {"linearised": bool(_linear_modes(f, v)), "phi_deg": math.degrees(f["attitude/phi-rad"]), "alpha_deg": math.degrees(f["aero/alpha-rad"]),
-                     "cl": f["forces/fwz-aero-lbs"] / qs,
-                     "modes": rate_modes(classify(_linear_modes(f, v)))}
+        probe, tr = _held_trim(name, h, v, orb["omega_rad_s"] if case == "turn" else 0.0)
+        f = probe.fdm
+        found = _linear_modes(probe)
+        res[case] = {"linearised": bool(found), "phi_deg": math.degrees(f["attitude/phi-rad"]),
+                     "alpha_deg": math.degrees(f["aero/alpha-rad"]), "cl": tr.cl, "trim_residual": tr.residual,
+                     "modes": rate_modes(classify(found))}
     return res
 
 
