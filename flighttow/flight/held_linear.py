@@ -103,3 +103,28 @@ def modes(a: np.ndarray) -> list:
 def speed_m_s(x0: dict) -> float:
     """True airspeed (no wind) of a ``trim_state``, m/s."""
     return math.sqrt(x0["u"] ** 2 + x0["v"] ** 2 + x0["w"] ** 2) * FT
+
+
+def free_response(probe, state: dict, duration_s: float, every_s: float = 0.05,
+                  settle_s: float = SETTLE_S) -> dict:
+    """JSBSim's own nonlinear flight from ``state``, controls fixed: time histories of the body state.
+
+    The powerplant first settles ``settle_s`` with the rigid body held at ``state`` (as in
+    ``derivatives``), then the integrators run: the second method the linearisation is tested
+    against (the free response of the integrated model, powerplant dynamics included).
+    Returns {"t_s": ..., and every name in ``STATES`` (ft/s, rad/s, rad), "alpha", "beta" (rad)}.
+    """
+    f = probe.fdm
+    derivatives(probe, state, settle_s)
+    keep = max(1, int(round(every_s / probe.dt_s)))
+    names = list(_READ) + ["alpha", "beta"]
+    props = list(_READ.values()) + ["aero/alpha-rad", "aero/beta-rad"]
+    rows = []
+    for k in range(int(round(duration_s / probe.dt_s)) + 1):
+        if k % keep == 0:
+            rows.append([f["simulation/sim-time-sec"]] + [f[p] for p in props])
+        f.run()
+    arr = np.array(rows)
+    out = {"t_s": arr[:, 0] - arr[0, 0]}
+    out.update({n: arr[:, i + 1] for i, n in enumerate(names)})
+    return out
