@@ -7,8 +7,11 @@ For each aircraft at its default orbit's altitude h and airspeed V (``default_or
 0.05 limit margin, the orbit ``flighttow simulate`` flies):
 
 * level: straight and level at (h, V);
-* turn: the coordinated level turn at the orbit's turn rate omega and speed V (no cable: the
-  tow's pull is left out, so C_L is that of the turn without it; the table prints it);
+* turn: the coordinated level turn at the orbit's turn rate omega and speed V, to the left as
+  the default orbit flies (counter-clockwise seen from above; no cable: the tow's pull is left
+  out, so C_L is that of the turn without it; the table prints it);
+* turn_right: the mirror turn (the propellers' torque, gyroscopic and P-factor moments make the
+  two differ; for the fighter's turbine they agree);
 
 both trimmed by ``flighttow.flight.held_trim`` (JSBSim's equations with the rigid body held and
 the engines, governors and actuators running: JSBSim's own ``do_trim`` does not trim the
@@ -60,6 +63,9 @@ from flighttow.flight.aircraft_gen import ROOT_DIR  # noqa: E402
 from flighttow.flight.orbit_plan import default_orbit  # noqa: E402
 
 MIL_CLASS = {"light": "I", "orion": "III", "fighter": "IV"}
+CASES = {"level": 0.0, "turn": -1.0, "turn_right": 1.0}
+"""Turn rate over the orbit's omega (``held_trim``: positive is a right turn). The default orbit is
+flown counter-clockwise seen from above (``OrbitCommand.direction`` +1), a left turn: "turn"."""
 
 
 def _held_trim(name: str, h_m: float, v_m_s: float, turn_rate_rad_s: float):
@@ -180,8 +186,8 @@ def aircraft_modes(name: str) -> dict:
     h, r = orb["altitude_m"], orb["radius_m"]
     v = r * orb["omega_rad_s"]
     res = {"aircraft": name, "mil_class": MIL_CLASS.get(name), "altitude_m": h, "airspeed_m_s": v}
-    for case in ("level", "turn"):
-        probe, tr = _held_trim(name, h, v, orb["omega_rad_s"] if case == "turn" else 0.0)
+    for case, rate in CASES.items():
+        probe, tr = _held_trim(name, h, v, rate * orb["omega_rad_s"])
         f = probe.fdm
         found = _linear_modes(probe)
         res[case] = {"linearised": bool(found), "phi_deg": math.degrees(f["attitude/phi-rad"]),
@@ -191,24 +197,28 @@ def aircraft_modes(name: str) -> dict:
 
 
 def _fmt_mode(key: str, m: dict | None) -> str:
+    """One table cell: the eigenvalue, then omega_n and zeta (pairs) or T_R / time to double, and the level."""
     if m is None:
         return "not found"
     if key in ("short_period", "phugoid", "dutch_roll"):
+        (re, im), _ = m["roots"]
         if m["zeta"] is None:
-            return f"unstable real pair {m['roots']} (L{m['level']})"
-        return f"zeta {m['zeta']:+.3f}, w {m['wn_rad_s']:.3f} rad/s (L{m['level']})"
+            return f"real pair {m['roots'][0][0]:+.4f}, {m['roots'][1][0]:+.4f} (L{m['level']})"
+        grow = f", T_2 {math.log(2) / re:.0f} s" if re > 0 else ""
+        return f"{re:+.4f} ± {abs(im):.4f}i; w_n {m['wn_rad_s']:.3f}, zeta {m['zeta']:+.3f}{grow} (L{m['level']})"
     if key == "roll":
-        return f"T_R {m['time_constant_s']:.2f} s (L{m['level']})" if m["time_constant_s"] else f"unstable (L{m['level']})"
+        tr = m["time_constant_s"]
+        return f"{m['root']:+.3f}; T_R {tr:.2f} s (L{m['level']})" if tr else f"{m['root']:+.3f}; unstable (L{m['level']})"
     t2 = m["time_to_double_s"]
-    return f"stable, root {m['root']:+.4f} (L1)" if t2 is None else f"doubles in {t2:.1f} s (L{m['level']})"
+    return f"{m['root']:+.4f}; stable (L1)" if t2 is None else f"{m['root']:+.4f}; T_2 {t2:.1f} s (L{m['level']})"
 
 
 def markdown_table(results: list) -> str:
     """The modes as a markdown table: one row per aircraft and case."""
     keys = ("short_period", "phugoid", "dutch_roll", "roll", "spiral")
-    rows = ["| aircraft (class) | case | C_L | " + " | ".join(keys) + " |", "|---" * (3 + len(keys)) + "|"]
+    rows = ["| aircraft (class) | case | C_L | " + " | ".join(k.replace("_", " ") for k in keys) + " |", "|---" * (3 + len(keys)) + "|"]
     for r in results:
-        for case in ("level", "turn"):
+        for case in CASES:
             c = r[case]
             cells = [_fmt_mode(k, c["modes"].get(k)) if c["linearised"] else "NaN linearisation" for k in keys]
             rows.append(f"| {r['aircraft']} ({r['mil_class']}) | {case} | {c['cl']:.3f} | " + " | ".join(cells) + " |")
@@ -227,14 +237,14 @@ def main(argv=None) -> int:
         print(markdown_table(results))
     for r in results:
         print(f"{r['aircraft']} (MIL-F-8785C Class {r['mil_class']}, Cat. B) at h {r['altitude_m']:.0f} m, V {r['airspeed_m_s']:.1f} m/s")
-        for case in ("level", "turn"):
+        for case in CASES:
             c = r[case]
             print(f"  {case}: phi {c['phi_deg']:.1f} deg, alpha {c['alpha_deg']:.2f} deg, C_L {c['cl']:.3f}"
                   + ("" if c["linearised"] else ": JSBSim's linearisation returned NaN here"))
             for key in ("short_period", "phugoid", "dutch_roll", "roll", "spiral"):
                 print(f"    {key:13s} {_fmt_mode(key, c['modes'].get(key))}")
     if args.json:
-        Path(args.json).write_text(json.dumps(results, indent=1, default=lambda o: [o.real, o.imag]))
+        Path(args.json).write_text(json.dumps(results, indent=1, default=lambda o: [o.real, o.imag], allow_nan=False))
     return 0
 
 

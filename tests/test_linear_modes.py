@@ -9,8 +9,11 @@ fitted to that response must have the root the linearisation predicts:
   Tolerance: 5 % of sigma, 1 % of omega_d (the free flight climbs and sinks ~5 m through the
   density gradient the 8-state linearisation leaves out; its effect on omega is ~0.4 %,
   V^2 / (4 g H_rho), H_rho ~ 9 km).
+* the same for the phugoid in the orbit's left turn, where it diverges (u + 0.3 m/s, 5-40 s);
 * short period: q + 0.01 rad/s, alpha(t) on 0-4 s with a linear drift (the phugoid's start):
   omega_n within 5 %, zeta within 0.03 (a single damped pair fitted to a zeta ~ 0.9 transient).
+
+And the matrix pencil of ``flighttow.flight.mode_fit`` on a synthetic sum of modes (exact roots).
 """
 
 from __future__ import annotations
@@ -26,7 +29,7 @@ from flighttow.flight.aircraft_gen import ROOT_DIR
 from flighttow.flight.held_trim import held_level_trim
 from flighttow.flight.jsbsim_fdm import JSBSimProbe
 from flighttow.flight.orbit_plan import default_orbit
-from flighttow.units import FT
+from flighttow.units import FT, G0
 
 
 @pytest.fixture(scope="module")
@@ -81,3 +84,46 @@ def test_linearisation_is_finite_and_at_equilibrium(light_level):
     assert all(math.isfinite(l.real) and math.isfinite(l.imag) for l in lam) and len(lam) == 8
     f0 = held_linear.derivatives(probe, x0)
     assert np.max(np.abs(f0)) < 1e-3
+
+
+def test_left_turn_phugoid_matches_free_flight():
+    """In the orbit's (left) turn the light aircraft's phugoid diverges; JSBSim's free flight agrees.
+
+    u + 0.3 m/s at the held trim of the left turn at the default orbit's rate; theta(t) on 5-40 s
+    (the spiral is stable there, -0.15 1/s, the roll and Dutch roll decayed): the fitted growth
+    rate within 5 %, omega_d within 1 % of the linearisation's.
+    """
+    orb = default_orbit("light", 0.05)
+    v = orb["radius_m"] * orb["omega_rad_s"]
+    probe = JSBSimProbe("light", ROOT_DIR)
+    phi0 = -math.atan(v * orb["omega_rad_s"] / G0)
+    tr = held_level_trim(probe, orb["altitude_m"], v, x0=(0.2, phi0, 0.8, 0, 0, 0), turn_rate_rad_s=-orb["omega_rad_s"])
+    assert tr.converged and tr.lateral_rad < 0
+    x0 = held_linear.trim_state(probe)
+    lam = [m[0] for m in held_linear.modes(held_linear.system_matrix(probe, x0))]
+    ph = min((l for l in lam if l.imag > 1e-6), key=abs)
+    assert ph.real > 0  # the finding: unstable in the left turn
+    xp = dict(x0)
+    xp["u"] += 0.3 / FT
+    fr = held_linear.free_response(probe, xp, 40.0)
+    sel = fr["t_s"] > 5.0
+    s, w = _fit_pair(fr["t_s"][sel], fr["theta"][sel], ph.real, ph.imag)
+    assert s == pytest.approx(ph.real, rel=0.05)
+    assert w == pytest.approx(ph.imag, rel=0.01)
+
+
+def test_matrix_pencil_recovers_synthetic_roots():
+    """Two signals sharing a damped pair and a real root (plus offsets): the roots exactly."""
+    from flighttow.flight.mode_fit import amplitudes, matrix_pencil
+
+    dt = 0.25
+    t = np.arange(200) * dt
+    l1, l2 = -0.3 + 0.4j, -0.8
+    y1 = 2.0 + np.real(1.5 * np.exp(l1 * t + 0.3j)) + 0.5 * np.exp(l2 * t)
+    y2 = -1.0 + np.real(0.7 * np.exp(l1 * t)) - 1.2 * np.exp(l2 * t)
+    lam = matrix_pencil([y1, y2], dt)
+    assert len(lam) == 4
+    for want in (l1, l1.conjugate(), l2, 0.0):
+        assert min(abs(l - want) for l in lam) < 1e-6
+    amp = amplitudes([y1], dt, [l1, l1.conjugate(), l2, 0.0])
+    assert amp[0] == pytest.approx([0.75, 0.75, 0.5, 2.0], abs=1e-6)
