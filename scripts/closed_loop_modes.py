@@ -6,16 +6,15 @@
 Each aircraft flies its default orbit (``default_orbit`` with the 0.05 limit margin, no cable,
 calm air, ideal sensors: the autopilot on the truth, as ``simulate --ideal-sensors``) for
 ``--settle`` s; then the altitude command steps by ``--step-altitude`` m (one flight) or the
-airspeed command by ``--step-airspeed`` m/s (a second flight). The errors after the step,
-e = (altitude - h_c, airspeed - V_c, radius - R_c), sampled every 0.2 s for ``--window`` s, are
-minus the same flight without the step (what the orbit itself forces at its own frequency, the
-Earth's rotation seen along the circle, cancels), are fitted by the matrix pencil
-(``flighttow.flight.mode_fit``, order from the singular values): the stepped quantity's error
-(altitude after the altitude step, airspeed after the airspeed step) gives the closed loop's
-roots that carry it. Reported: every root whose amplitude is at least 5 % of the largest, with omega_n and zeta, and the least-damped of them rated as a phugoid
-against MIL-F-8785C 3.2.1.2 (Level 1 zeta >= 0.04, Level 2 zeta >= 0, Level 3 time to double
->= 55 s) as if it were the airframe's; beside it the open-loop phugoid of
-``scripts/aircraft_modes.py`` in the turn.
+airspeed command by ``--step-airspeed`` m/s (a second flight). The error of the stepped quantity
+(altitude after the altitude step, airspeed after the airspeed step), sampled every 0.2 s for
+``--window`` s, minus the same flight without the step (so what the orbit itself forces at its
+own frequency, the Earth's rotation seen along the circle, cancels), is fitted by the matrix
+pencil (``flighttow.flight.mode_fit``, order from the singular values): the closed loop's roots
+that carry it. Reported: every root whose amplitude is at least 5 % of the largest, with
+omega_n and zeta, and the least-damped of them rated as a phugoid against MIL-F-8785C 3.2.1.2
+(Level 1 zeta >= 0.04, Level 2 zeta >= 0, Level 3 time to double >= 55 s) as if it were the
+airframe's. The open-loop roots to compare with: ``scripts/aircraft_modes.py``, row "turn".
 """
 
 from __future__ import annotations
@@ -109,6 +108,11 @@ def main(argv=None) -> int:
     p.add_argument("--step-airspeed", type=float, default=1.0, help="m/s")
     p.add_argument("--json", default=None)
     a = p.parse_args(argv)
+    for opt, val, lo, hi in (("--settle", a.settle, 5.0, 600.0), ("--window", a.window, 20.0, 600.0),
+                             ("--step-altitude", abs(a.step_altitude), 0.1, 50.0),
+                             ("--step-airspeed", abs(a.step_airspeed), 0.05, 10.0)):
+        if not lo <= val <= hi:
+            p.error(f"{opt} = {val:g} is out of range: valid range is [{lo:g}, {hi:g}]")
     out = []
     for name in a.aircraft:
         base = _errors(name, a.settle, a.window, 0.0, 0.0)
