@@ -4,7 +4,7 @@
     python scripts/closed_loop_modes.py [--aircraft fighter ...] [--json out.json]
 
 Each aircraft flies its default orbit (``default_orbit`` with the 0.05 limit margin, no cable,
-calm air, ideal sensors: the autopilot on the truth, as ``simulate --ideal-sensors``) for
+or with ``--cable`` the cable from its equilibrium as ``flighttow simulate`` starts it; calm air, ideal sensors: the autopilot on the truth, as ``simulate --ideal-sensors``) for
 ``--settle`` s; then the altitude command steps by ``--step-altitude`` m (one flight) or the
 airspeed command by ``--step-airspeed`` m/s (a second flight). The error of the stepped quantity
 (altitude after the altitude step, airspeed after the airspeed step), sampled every 0.2 s for
@@ -46,9 +46,20 @@ def _command(name: str) -> OrbitCommand:
     return OrbitCommand((0.0, 0.0), r, orb["altitude_m"], orb["omega_rad_s"] * r, 1)
 
 
-def _errors(name: str, settle_s: float, window_s: float, d_alt_m: float, d_v_m_s: float) -> np.ndarray:
+def _flight(name: str, duration_s: float, cable: bool):
+    """(setup, load) of the default orbit: no cable, or the cable on its equilibrium (``Mission``'s own start)."""
+    if not cable:
+        return FlightSetup(aircraft(name), _command(name), duration_s=duration_s), None
+    from flighttow.flight.mission import Mission, _prepare
+
+    prep = _prepare(Mission(aircraft=name, duration_s=duration_s, ideal_sensors=True))
+    return prep[5], prep[6]
+
+
+def _errors(name: str, settle_s: float, window_s: float, d_alt_m: float, d_v_m_s: float, cable: bool = False):
     """Errors (altitude, airspeed, radius) against the stepped command, every SAMPLE_S from settle_s + 1 s."""
-    c0 = _command(name)
+    setup, load = _flight(name, settle_s + window_s, cable)
+    c0 = setup.orbit
     c1 = replace(c0, altitude_m=c0.altitude_m + d_alt_m, airspeed_m_s=c0.airspeed_m_s + d_v_m_s)
     done = []
 
@@ -58,22 +69,23 @@ def _errors(name: str, settle_s: float, window_s: float, d_alt_m: float, d_v_m_s
             return c1
         return None
 
-    rec = fly(FlightSetup(aircraft(name), c0, duration_s=settle_s + window_s), schedule=schedule, progress=False)
+    rec = fly(setup, load, schedule=schedule, progress=False)
     t = np.arange(settle_s + 1.0, settle_s + window_s, SAMPLE_S)
     r = np.hypot(rec.pos_enu_m[:, 0], rec.pos_enu_m[:, 1])
     errs = [rec.pos_enu_m[:, 2] - c1.altitude_m, rec.airspeed_m_s - c1.airspeed_m_s, r - c1.radius_m]
     return np.array([np.interp(t, rec.t_s, e) for e in errs])
 
 
-def step_errors(name: str, settle_s: float, window_s: float, d_alt_m: float, d_v_m_s: float, baseline=None):
+def step_errors(name: str, settle_s: float, window_s: float, d_alt_m: float, d_v_m_s: float, baseline=None,
+                cable: bool = False):
     """(dt, errors 3 x N) of the step at ``settle_s`` minus the same flight without it (``baseline``).
 
     The difference removes what the orbit itself forces at its own frequency (Earth rotation
     seen along the circle, the start's transient), leaving the response to the step alone.
     """
     if baseline is None:
-        baseline = _errors(name, settle_s, window_s, 0.0, 0.0)
-    return SAMPLE_S, _errors(name, settle_s, window_s, d_alt_m, d_v_m_s) - baseline
+        baseline = _errors(name, settle_s, window_s, 0.0, 0.0, cable)
+    return SAMPLE_S, _errors(name, settle_s, window_s, d_alt_m, d_v_m_s, cable) - baseline
 
 
 def fit_roots(dt: float, err: np.ndarray) -> list:
@@ -106,6 +118,7 @@ def main(argv=None) -> int:
     p.add_argument("--window", type=float, default=60.0, help="s of response fitted")
     p.add_argument("--step-altitude", type=float, default=5.0, help="m")
     p.add_argument("--step-airspeed", type=float, default=1.0, help="m/s")
+    p.add_argument("--cable", action="store_true", help="fly with the cable (simulate's default start) instead of none")
     p.add_argument("--json", default=None)
     a = p.parse_args(argv)
     for opt, val, lo, hi in (("--settle", a.settle, 5.0, 600.0), ("--window", a.window, 20.0, 600.0),
@@ -115,12 +128,12 @@ def main(argv=None) -> int:
             p.error(f"{opt} = {val:g} is out of range: valid range is [{lo:g}, {hi:g}]")
     out = []
     for name in a.aircraft:
-        base = _errors(name, a.settle, a.window, 0.0, 0.0)
+        base = _errors(name, a.settle, a.window, 0.0, 0.0, a.cable)
         for case, dh, dv in (("altitude", a.step_altitude, 0.0), ("airspeed", 0.0, a.step_airspeed)):
-            dt, err = step_errors(name, a.settle, a.window, dh, dv, base)
+            dt, err = step_errors(name, a.settle, a.window, dh, dv, base, a.cable)
             roots = fit_roots(dt, err[[0 if case == "altitude" else 1]])
             least = roots[0] if roots else None
-            out.append({"aircraft": name, "step": case, "roots": roots,
+            out.append({"aircraft": name, "cable": a.cable, "step": case, "roots": roots,
                         "least_damped": least, "level_as_phugoid": phugoid_level(least) if least else None})
             print(f"{name:8s} {case:8s} step: " + "; ".join(
                 f"wn {d['wn_rad_s']:.3f} rad/s zeta {d['zeta']:.3f} (amplitude {d['share']:.2f})"
