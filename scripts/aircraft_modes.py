@@ -228,7 +228,7 @@ def markdown_table(results: list) -> str:
 def main(argv=None) -> int:
     """Print the modes table (and write JSON with --json)."""
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--aircraft", nargs="*", default=["orion", "light", "fighter"])
+    p.add_argument("--aircraft", nargs="*", default=["orion", "light", "fighter"], choices=["orion", "light", "fighter"])
     p.add_argument("--json", default=None, help="write the numbers to this file")
     p.add_argument("--markdown", action="store_true", help="also print the table for docs/flight.md")
     args = p.parse_args(argv)

@@ -113,7 +113,7 @@ def phugoid_level(d: dict) -> int:
 def main(argv=None) -> int:
     """Fly the steps, print the closed-loop roots (and write JSON with --json)."""
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--aircraft", nargs="*", default=["orion", "light", "fighter"])
+    p.add_argument("--aircraft", nargs="*", default=["orion", "light", "fighter"], choices=["orion", "light", "fighter"])
     p.add_argument("--settle", type=float, default=40.0, help="s flown before the step")
     p.add_argument("--window", type=float, default=60.0, help="s of response fitted")
     p.add_argument("--step-altitude", type=float, default=5.0, help="m")
