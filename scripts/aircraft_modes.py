@@ -7,22 +7,28 @@ For each aircraft at its default orbit's altitude h and airspeed V (``default_or
 0.05 limit margin, the orbit ``flighttow simulate`` flies):
 
 * level: straight and level at (h, V);
-* turn: the coordinated level turn at the orbit's turn rate omega and speed V (no cable: the
-  tow's pull is left out, so C_L is that of the turn without it; the table prints it);
+* turn: the coordinated level turn at the orbit's turn rate omega and speed V, to the left as
+  the default orbit flies (counter-clockwise seen from above; no cable: the tow's pull is left
+  out, so C_L is that of the turn without it; the table prints it);
+* turn_right: the mirror turn (the propellers' torque, gyroscopic and P-factor moments make the
+  two differ; for the fighter's turbine they agree);
 
 both trimmed by ``flighttow.flight.held_trim`` (JSBSim's equations with the rigid body held and
 the engines, governors and actuators running: JSBSim's own ``do_trim`` does not trim the
 constant-speed propellers, and its turn trim fails for all three at the orbits' 51-67 deg banks).
 
-JSBSim's own linearisation (``jsbsim.FGLinearization``: central differences of its state
-derivatives, controls fixed, the FCS actuators not in the state) gives A over the states
-(Vt, alpha, theta, q, beta, phi, p, psi, r, lat, lon, alt). Heading, position and altitude are
-dropped (neutral, or the slow density coupling), leaving the rigid-body 8 x 8 whose eigenvalues
-are the modes. Each eigenvalue is classed by its eigenvector (Vt scaled by 1/V so every state is
-in radians): longitudinal if the (Vt, alpha, theta, q) part dominates, else lateral; the two
-fastest longitudinal roots are the short period, the two slowest the phugoid; the lateral
-complex pair is the Dutch roll, the fastest lateral real root the roll mode, the slowest the
-spiral.
+The linearisation is ``flighttow.flight.held_linear``: central differences of JSBSim's own
+body-axis accelerations (and the Euler kinematics) over the rigid-body states (u, w, q, theta,
+v, p, r, phi), controls fixed, the powerplant quasi-steady (engines, governor and actuators
+settle 16 s at every perturbed state with the rigid body held). JSBSim's ``FGLinearization`` is
+not used: it re-runs a 1000-frame trim-mode engine march for each of its ~1000 perturbations and
+did not finish in 50 min on the propeller models (see ``held_linear``). Heading, position and
+altitude are left out (neutral, or the slow density coupling). Each eigenvalue is classed by its
+eigenvector (velocities over V, so every state is in radians): longitudinal if the (u, w, q,
+theta) part dominates, else lateral; the two fastest longitudinal roots are the short period,
+the two slowest the phugoid; the lateral complex pair is the Dutch roll, the fastest lateral
+real root the roll mode, the slowest the spiral (in the turn, where the axes couple, by the
+rule in ``classify``).
 
 MIL-F-8785C levels (Class I light, Class III heavy transport, Class IV fighter; Flight Phase
 Category B, the loiter/cruise phases an orbit belongs to):
@@ -55,34 +61,15 @@ sys.path.insert(0, str(ROOT))
 
 from flighttow.flight.aircraft_gen import ROOT_DIR  # noqa: E402
 from flighttow.flight.orbit_plan import default_orbit  # noqa: E402
-from flighttow.units import FT  # noqa: E402
 
-KEEP = ("Vt", "Alpha", "Theta", "Q", "Beta", "Phi", "P", "R")
-LONG = ("Vt", "Alpha", "Theta", "Q")
 MIL_CLASS = {"light": "I", "orion": "III", "fighter": "IV"}
+CASES = {"level": 0.0, "turn": -1.0, "turn_right": 1.0}
+"""Turn rate over the orbit's omega (``held_trim``: positive is a right turn). The default orbit is
+flown counter-clockwise seen from above (``OrbitCommand.direction`` +1), a left turn: "turn"."""
 
 
-def _trimmed_fdm(name: str, h_m: float, v_m_s: float, phi_rad: float):
-    """A JSBSim instance of ``name`` trimmed level (phi 0) or in the turn of Euler roll ``phi_rad``."""
-    import jsbsim
-
-    f = jsbsim.FGFDMExec(str(ROOT_DIR))
-    f.set_debug_level(0)
-    f.load_model(name)
-    for k, val in (("lat-geod-deg", 45.0), ("long-gc-deg", 0.0), ("h-sl-ft", h_m / FT), ("vt-fps", v_m_s / FT),
-                   ("psi-true-deg", 0.0), ("gamma-deg", 0.0), ("phi-rad", phi_rad)):
-        f[f"ic/{k}"] = val
-    f["propulsion/fuel_freeze"] = 1
-    f.run_ic()
-    f["propulsion/set-running"] = -1
-    f["fcs/throttle-cmd-norm"] = 0.6
-    with contextlib.redirect_stdout(None):
-        f.do_trim(5 if phi_rad else 1)
-    return f
-
-
-def _held_trim_fdm(name: str, h_m: float, v_m_s: float, turn_rate_rad_s: float):
-    """A JSBSim instance left at the held-body trim (straight, or the right turn at ``turn_rate_rad_s``)."""
+def _held_trim(name: str, h_m: float, v_m_s: float, turn_rate_rad_s: float):
+    """(probe, HeldTrim): a JSBSim probe left at the held-body trim (straight, or the right turn)."""
     from flighttow.flight.held_trim import held_level_trim
     from flighttow.flight.jsbsim_fdm import JSBSimProbe
     from flighttow.units import G0
@@ -93,43 +80,14 @@ def _held_trim_fdm(name: str, h_m: float, v_m_s: float, turn_rate_rad_s: float):
     tr = held_level_trim(probe, h_m, v_m_s, x0=x0, turn_rate_rad_s=turn_rate_rad_s)
     if not tr.converged:
         raise RuntimeError(f"{name}: held trim did not converge (residual {tr.residual:.2g})")
-    return probe.fdm
+    return probe, tr
 
 
-def _turn_fdm(name: str, orbit: dict):
-    """A JSBSim instance on the orbit's circle in the point-mass steady turn (no cable)."""
-    from flighttow.flight.autopilot import OrbitCommand
-    from flighttow.flight.cosim import start_on_orbit
-    from flighttow.flight.jsbsim_fdm import JSBSimAircraft, LocalFrame
-    from flighttow.specs import aircraft
+def _linear_modes(probe) -> list:
+    """[(eigenvalue, longitudinal share)] of ``held_linear``'s 8 x 8 at the probe's trim."""
+    from flighttow.flight import held_linear
 
-    r = orbit["radius_m"]
-    cmd = OrbitCommand((0.0, 0.0), r, orbit["altitude_m"], orbit["omega_rad_s"] * r, 1)
-    fdm = JSBSimAircraft(name, LocalFrame(45.0, 0.0, 0.0), root=ROOT_DIR)
-    start_on_orbit(fdm, aircraft(name), cmd)
-    fdm.refresh()
-    return fdm.fdm
-
-
-def _linear_modes(f, v_m_s: float) -> list:
-    """[(eigenvalue, longitudinal share)] of JSBSim's linearisation on the rigid-body states."""
-    import jsbsim
-
-    lin = jsbsim.FGLinearization(f)
-    names = list(lin.x_names)
-    idx = [names.index(n) for n in KEEP]
-    a = np.array(lin.system_matrix)[np.ix_(idx, idx)]
-    scale = np.array([1.0 / (v_m_s / FT)] + [1.0] * 7)  # Vt (ft/s) -> fraction of V, the rest radians
-    a_s = (a * scale[:, None]) / scale[None, :]
-    if not np.isfinite(a_s).all():
-        return []
-    lam, vec = np.linalg.eig(a_s)
-    out = []
-    for k in range(len(lam)):
-        mag = np.abs(vec[:, k])
-        share = float(np.sum(mag[:4] ** 2) / np.sum(mag**2))
-        out.append((complex(lam[k]), share))
-    return out
+    return held_linear.modes(held_linear.system_matrix(probe, held_linear.trim_state(probe)))
 
 
 def classify(modes: list) -> dict:
@@ -228,34 +186,39 @@ def aircraft_modes(name: str) -> dict:
     h, r = orb["altitude_m"], orb["radius_m"]
     v = r * orb["omega_rad_s"]
     res = {"aircraft": name, "mil_class": MIL_CLASS.get(name), "altitude_m": h, "airspeed_m_s": v}
-    for case in ("level", "turn"):
-        f = _held_trim_fdm(name, h, v, orb["omega_rad_s"] if case == "turn" else 0.0)
-        qs = f["aero/qbar-psf"] * f["metrics/Sw-sqft"]
-        res[case] = {"linearised": bool(_linear_modes(f, v)), "phi_deg": math.degrees(f["attitude/phi-rad"]), "alpha_deg": math.degrees(f["aero/alpha-rad"]),
-                     "cl": f["forces/fwz-aero-lbs"] / qs,
-                     "modes": rate_modes(classify(_linear_modes(f, v)))}
+    for case, rate in CASES.items():
+        probe, tr = _held_trim(name, h, v, rate * orb["omega_rad_s"])
+        f = probe.fdm
+        found = _linear_modes(probe)
+        res[case] = {"linearised": bool(found), "phi_deg": math.degrees(f["attitude/phi-rad"]),
+                     "alpha_deg": math.degrees(f["aero/alpha-rad"]), "cl": tr.cl, "trim_residual": tr.residual,
+                     "modes": rate_modes(classify(found))}
     return res
 
 
 def _fmt_mode(key: str, m: dict | None) -> str:
+    """One table cell: the eigenvalue, then omega_n and zeta (pairs) or T_R / time to double, and the level."""
     if m is None:
         return "not found"
     if key in ("short_period", "phugoid", "dutch_roll"):
+        (re, im), _ = m["roots"]
         if m["zeta"] is None:
-            return f"unstable real pair {m['roots']} (L{m['level']})"
-        return f"zeta {m['zeta']:+.3f}, w {m['wn_rad_s']:.3f} rad/s (L{m['level']})"
+            return f"real pair {m['roots'][0][0]:+.4f}, {m['roots'][1][0]:+.4f} (L{m['level']})"
+        grow = f", T_2 {math.log(2) / re:.0f} s" if re > 0 else ""
+        return f"{re:+.4f} ± {abs(im):.4f}i; w_n {m['wn_rad_s']:.3f}, zeta {m['zeta']:+.3f}{grow} (L{m['level']})"
     if key == "roll":
-        return f"T_R {m['time_constant_s']:.2f} s (L{m['level']})" if m["time_constant_s"] else f"unstable (L{m['level']})"
+        tr = m["time_constant_s"]
+        return f"{m['root']:+.3f}; T_R {tr:.2f} s (L{m['level']})" if tr else f"{m['root']:+.3f}; unstable (L{m['level']})"
     t2 = m["time_to_double_s"]
-    return f"stable, root {m['root']:+.4f} (L1)" if t2 is None else f"doubles in {t2:.1f} s (L{m['level']})"
+    return f"{m['root']:+.4f}; stable (L1)" if t2 is None else f"{m['root']:+.4f}; T_2 {t2:.1f} s (L{m['level']})"
 
 
 def markdown_table(results: list) -> str:
     """The modes as a markdown table: one row per aircraft and case."""
     keys = ("short_period", "phugoid", "dutch_roll", "roll", "spiral")
-    rows = ["| aircraft (class) | case | C_L | " + " | ".join(keys) + " |", "|---" * (3 + len(keys)) + "|"]
+    rows = ["| aircraft (class) | case | C_L | " + " | ".join(k.replace("_", " ") for k in keys) + " |", "|---" * (3 + len(keys)) + "|"]
     for r in results:
-        for case in ("level", "turn"):
+        for case in CASES:
             c = r[case]
             cells = [_fmt_mode(k, c["modes"].get(k)) if c["linearised"] else "NaN linearisation" for k in keys]
             rows.append(f"| {r['aircraft']} ({r['mil_class']}) | {case} | {c['cl']:.3f} | " + " | ".join(cells) + " |")
@@ -265,7 +228,7 @@ def markdown_table(results: list) -> str:
 def main(argv=None) -> int:
     """Print the modes table (and write JSON with --json)."""
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--aircraft", nargs="*", default=["orion", "light", "fighter"])
+    p.add_argument("--aircraft", nargs="*", default=["orion", "light", "fighter"], choices=["orion", "light", "fighter"])
     p.add_argument("--json", default=None, help="write the numbers to this file")
     p.add_argument("--markdown", action="store_true", help="also print the table for docs/flight.md")
     args = p.parse_args(argv)
@@ -274,14 +237,14 @@ def main(argv=None) -> int:
         print(markdown_table(results))
     for r in results:
         print(f"{r['aircraft']} (MIL-F-8785C Class {r['mil_class']}, Cat. B) at h {r['altitude_m']:.0f} m, V {r['airspeed_m_s']:.1f} m/s")
-        for case in ("level", "turn"):
+        for case in CASES:
             c = r[case]
             print(f"  {case}: phi {c['phi_deg']:.1f} deg, alpha {c['alpha_deg']:.2f} deg, C_L {c['cl']:.3f}"
                   + ("" if c["linearised"] else ": JSBSim's linearisation returned NaN here"))
             for key in ("short_period", "phugoid", "dutch_roll", "roll", "spiral"):
                 print(f"    {key:13s} {_fmt_mode(key, c['modes'].get(key))}")
     if args.json:
-        Path(args.json).write_text(json.dumps(results, indent=1, default=lambda o: [o.real, o.imag]))
+        Path(args.json).write_text(json.dumps(results, indent=1, default=lambda o: [o.real, o.imag], allow_nan=False))
     return 0
 
 
