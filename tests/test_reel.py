@@ -299,12 +299,17 @@ def test_payload_pickup_conserves_momentum_and_hangs_its_weight():
     reel.attach_payload(20.0, 0.5)
     assert np.allclose(reel.momentum_kg_m_s, p_before, rtol=0, atol=1e-12)
     assert reel.cable_mass_kg == pytest.approx(cable.mass_per_length_kg_m * 100.0 + drogue.mass_kg + 20.0, rel=1e-12)
-    for _ in range(1500):  # the undamped drop rings; average over the last 10 s
+    # The undamped drop rings (aero off: no damping but the integrator's), so the pull's mean over a
+    # window also carries the ringing's momentum change: by the momentum balance of the whole
+    # cable, dp/dt = -pull - M g z, mean(pull) = -M g z - (p(T) - p(0)) / T exactly.
+    for _ in range(1500):
         reel.advance(0.02, top, still, top, still)
-    pulls = []
+    p0, pulls = reel.momentum_kg_m_s.copy(), []
     for _ in range(500):
-        pulls.append(np.linalg.norm(reel.advance(0.02, top, still, top, still)))
-    assert np.mean(pulls) == pytest.approx(before + 20.0 * G0, rel=1e-3)
+        pulls.append(reel.advance(0.02, top, still, top, still))
+    hung = np.mean(pulls, axis=0) + (reel.momentum_kg_m_s - p0) / (500 * 0.02)
+    assert np.allclose(hung, [0.0, 0.0, -reel.cable_mass_kg * G0], rtol=0, atol=1e-9 * reel.cable_mass_kg * G0)
+    assert np.linalg.norm(hung) == pytest.approx(before + 20.0 * G0, rel=1e-3)
     assert reel.release_payload() == (20.0, 0.5) and reel.payload_mass_kg == 0.0
     with pytest.raises(ValueError, match="payload mass"):
         reel.attach_payload(0.0)
