@@ -85,7 +85,7 @@ def test_simulate_output_unchanged(name, tmp_path):
     # lines added since the references were made: the unsettled-window warning, the ground
     # warnings and the cable flown (issue 11)
     added = ("  NOT SETTLED:", "  run at least --duration")
-    ref_lines = ref_text.splitlines()
+    ref_lines = [ln for ln in ref_text.splitlines() if not ln.startswith(added)]
     lines = _new_rows([ln for ln in text.splitlines() if not ln.startswith(added)], ref_lines)
     assert len(lines) == len(ref_lines)
     for a, b in zip(lines, ref_lines):
