@@ -12,6 +12,11 @@ predictions at the flown orbit: the cable equilibrium there (tension, drogue rad
 altitude) and the point-mass turn trim with that equilibrium's pull (bank, alpha, thrust).
 ``--no-cable`` flies the orbit alone and compares with the coordinated turn.
 
+Sensors (flighttow.flight.sensors, estimation): by default the autopilot flies on simulated GPS,
+AHRS, air data and a tow load cell through a complementary filter; ``--ideal-sensors`` flies on
+the truth. JSON ``sensors`` {mode ("realistic"/"ideal"), ideal, seed, gps, ahrs, air_data,
+load_cell: each sensor's rate, noise, bias, latency}.
+
 JSON keys: aircraft, duration_s, wall_s, realtime_factor, commanded {radius_m, omega_rad_s,
 altitude_m, airspeed_m_s, diameter_mm, drogue_altitude_m, limit_margin, source}, steady
 {quantity: {"flown": x, "predicted": y}} for orbit_radius_m, omega_rad_s, altitude_m,
@@ -27,6 +32,15 @@ the cable more than 1 m below the ground, flighttow.ground); settling {settled,
 orbits_in_window, changes (last minus first whole orbit's mean of each quantity), reasons,
 suggested_duration_s}: a window that has not settled is flagged in the table with the run
 length that would settle it (flighttow.flight.steady.settling).
+
+Calm air with the cable: ``steady.drogue_radius_m.flown`` is the radius of the drogue's circle
+about its own centre (its mean over each revolution, flighttow.flight.orbit_centre), the quantity
+the equilibrium predicts; ``drogue`` {target_altitude_m, towpoint_orbit_radius_m,
+offset_from_centre_m (mean position from the target), excursion_radius_m, radius_about_target_m,
+circle_radius_m, radius_about_flown_centre_m, towpoint_radius_about_flown_centre_m,
+flown_centre_offset_mean_m/_max_m (the orbit actually flown: its centre from the target, the GPS's
+error), centre_lag_mean_m/_max_m (the drogue circle's centre from the flown centre),
+centre_offset_mean_m/_max_m (the drogue circle's centre from the target)}.
 
 Records as the flight runs: the tlog and the MAVLink stream as it goes; ``flight_partial.npz``
 (the record so far) and the rrd of it every 30 s of wall time (FLIGHTTOW_CHECKPOINT_S).
@@ -88,7 +102,8 @@ def mission_from_args(args):
         length_m=args.length, diameter_mm=args.diameter_mm, masses=args.masses, material=args.material,
         drogue_mass_kg=args.drogue_mass, drogue_cda_m2=args.drogue_cda, drogue_altitude_m=args.drogue_altitude,
         out_dir=args.out, records=RecordOptions.from_args(args), lumping=args.lumping, integrator=args.integrator,
-        identify_altitude_m=args.identify_altitude,
+        identify_altitude_m=args.identify_altitude, ideal_sensors=args.ideal_sensors, sensor_seed=args.sensor_seed,
+        gps_noise_m=args.gps_noise,
         towpoint_b_m=None if args.towpoint_b_m is None else tuple(args.towpoint_b_m),
         **_winch_args(args),
     )
@@ -164,6 +179,11 @@ def _drogue_lines(res: dict) -> list[str]:
         extra = f" ({d['offset_downwind_m']:+.2f} m downwind, {d['offset_crosswind_m']:+.2f} m crosswind)"
     lines.append(f"  drogue: mean offset from the orbit centre {d['offset_from_centre_m']:.2f} m{extra}, "
                  f"excursion radius {d['excursion_radius_m']:.2f} m{tgt}")
+    if "circle_radius_m" in d:
+        lines.append(f"  drogue circle {d['circle_radius_m']:.2f} m about its own centre ({d['radius_about_target_m']:.2f} m "
+                     f"about the target); flown orbit's centre {d['flown_centre_offset_mean_m']:.2f} m from the target "
+                     f"(max {d['flown_centre_offset_max_m']:.2f}), drogue circle's centre {d['centre_offset_mean_m']:.2f} m "
+                     f"(max {d['centre_offset_max_m']:.2f})")
     if "station_keeping" in res:
         lines.append(f"  drogue: mean {d['offset_from_target_m']:.2f} m from the target, mean altitude {d['altitude_mean_m']:.2f} m "
                      f"(target {d['target_altitude_m']:g} m), altitude range {d['altitude_range_m']:.1f} m")
@@ -326,6 +346,16 @@ def table(res: dict) -> str:
     return "\n".join(lines)
 
 
+def _add_sensor_options(p) -> None:
+    """The autopilot's sensors (flighttow.flight.sensors)."""
+    s = p.add_argument_group("sensors (default: the autopilot flies on simulated GPS, AHRS, air data and a load cell)")
+    s.add_argument("--ideal-sensors", action="store_true", help="fly on the true state, tow force and wind (perfect knowledge)")
+    s.add_argument("--sensor-seed", type=int, default=1, metavar="N", help="seed of the sensors' noise, in [0, 4294967295]")
+    s.add_argument("--gps-noise", type=float, default=None, metavar="M",
+                   help="GPS position error, 1 sigma per horizontal axis (slowly varying, 1.5x vertically), m, in [0, 100] "
+                        "(default 1.7: a u-blox M8-class receiver with SBAS, 2.0 m CEP)")
+
+
 def _add_wind_options(p) -> None:
     """The wind, turbulence and station-keeping options."""
     w = p.add_argument_group("wind and turbulence (default: calm air)")
@@ -417,7 +447,8 @@ def register(sub):
     p.add_argument("--node-rate", type=float, default=1.0, metavar="HZ", help="rate at which cable node positions are recorded in flight.npz, [0, 100] Hz (with --rrd at least --cable-rate)")
     p.add_argument("--kick", type=float, default=0.0, metavar="M",
                    help="displace the drogue by M metres, in [0, 1000] (lower third of the cable, tapering) once settled and "
-                        "fit the decay against the least-damped eigenvalues")
+                        "fit the decay against the least-damped eigenvalues (on the sensors the flight is flown twice, the second "
+                        "without the kick, and the fit is on the drogue's displacement from that twin: the GPS drift cancels)")
     p.add_argument("--kick-time", type=float, default=None, metavar="S", help="time of the kick (default two orbits, at most 30 %% of the run)")
     p.add_argument("--limit-margin", type=float, default=0.05, metavar="F",
                    help="fraction by which every aircraft limit is shrunk for the default orbit (0..0.5)")
@@ -431,6 +462,7 @@ def register(sub):
     p.add_argument("--transition-after", type=float, default=30.0, metavar="S",
                    help="with --start straight: time at which the orbit is commanded, s, in [0, --duration]")
     p.add_argument("--out", default=None, metavar="DIR", help="output folder (default: ./simulate-<aircraft>)")
+    _add_sensor_options(p)
     _add_wind_options(p)
     _add_winch_options(p)
     add_cable_options(p, diameter_default=None)

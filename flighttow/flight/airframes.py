@@ -80,10 +80,59 @@ class Airframe:
     towpoint_b_m: tuple  # (x fwd, y right, z down) from the CG
     v_floor_m_s: float  # below this the propeller aircraft's thrust stops growing (static thrust)
     notes: str = ""
+    # --- issue 17: mass, lift-dependent lateral derivatives, actuators (defaults: none of them)
+    ixz_ratio: float = 0.0  # I_xz / I_xx, I_xz = integral of x z dm in body axes (x fwd, z down)
+    cl_beta_per_cl: float = 0.0  # dC_l,beta / dC_L (wing sweep's lift-dependent dihedral effect)
+    cl_r_per_cl: float = 0.0  # dC_l,r / dC_L (wing: C_L / 4 for a straight wing)
+    cn_p_per_cl: float = 0.0  # dC_n,p / dC_L (wing: -C_L / 8 for a straight wing)
+    cn_r_per_cl2: float = 0.0  # dC_n,r / d(C_L^2) (wing induced drag)
+    surface_tau_s: float = 0.0  # first-order lag of each surface actuator (0: none)
+    surface_rate_rad_s: tuple = (0.0, 0.0, 0.0)  # rate limit of (elevator, aileron, rudder); 0: none
+    throttle_tau_s: float = 0.0  # first-order lag of the throttle servo (0: none)
+    throttle_rate_per_s: float = 0.0  # throttle servo rate limit, full range per second (0: none)
+    spool_rate_pct_s: float = 30.0  # turbine N2 spool-up rate in run, % per second (JSBSim: 90 / (BPR + 3))
+    # --- issue 17: propeller powerplant (powerplant_gen.py); engine_kind "turbine" keeps the thrust schedule
+    engine_kind: str = "turbine"  # turbine | piston | turboprop
+    engines_y_m: tuple = (0.0,)  # lateral position of each engine and propeller (right positive)
+    prop_x_fwd_m: float = 0.0  # propeller disc ahead of the CG
+    prop_diameter_m: float = 0.0
+    prop_blades: int = 3
+    prop_chord_over_radius: float = 0.12
+    prop_rpm: float = 0.0  # governed propeller speed, rev/min
+    prop_gear_ratio: float = 1.0  # engine rpm / propeller rpm
+    prop_ixx_kg_m2: float = 0.0  # polar moment of one propeller
+    prop_sense: int = 1  # JSBSim's sense: +1 clockwise seen from behind
+    prop_beta_max_rad: float = 0.0  # coarsest blade angle at 0.75 R (finest: 10 deg)
+    design_altitude_m: float = 0.0  # where the powerplant gives P_max (the default orbit)
+    design_airspeed_m_s: float = 0.0
+    critical_altitude_m: float = 0.0  # piston: turbocharger's rated altitude
+    spool_tau_s: float = 1.0  # turboprop: N1 lag (JSBSim n1idle_max_delay), s
+    power_calibration: float = 1.0  # engine rating / design shaft power (measured, powerplant_gen)
+    throttle_law: tuple = ()  # ((throttle, thrust / full thrust), ...) measured at the design point; () = throttle^2
+
+    def lateral_at(self, cl: float) -> dict:
+        """The lift-dependent lateral derivatives at ``cl`` (the fields hold them at ``cl_design``)."""
+        dcl = cl - self.cl_design
+        return {
+            "cl_beta": self.cl_beta + self.cl_beta_per_cl * dcl,
+            "cl_r": self.cl_r + self.cl_r_per_cl * dcl,
+            "cn_p": self.cn_p + self.cn_p_per_cl * dcl,
+            "cn_r": self.cn_r + self.cn_r_per_cl2 * (cl * cl - self.cl_design**2),
+        }
 
     def throttle_for(self, ratio: float) -> float:
-        """Throttle giving ``ratio`` of the full thrust: the generated turbine's thrust ~ throttle^2."""
-        return math.sqrt(min(max(ratio, 0.0), 1.0))
+        """Throttle giving ``ratio`` of the full thrust: the measured ``throttle_law`` (its rising part),
+        else the generated turbine's thrust ~ throttle^2."""
+        r = min(max(ratio, 0.0), 1.0)
+        if not self.throttle_law:
+            return math.sqrt(r)
+        pts = self.throttle_law
+        if r <= pts[0][1]:
+            return pts[0][0]
+        for (t0, x0), (t1, x1) in zip(pts, pts[1:]):
+            if x1 >= r and x1 > x0:
+                return t0 + (t1 - t0) * (r - x0) / (x1 - x0)
+        return pts[-1][0]
 
 
 D = math.pi / 180.0
@@ -96,7 +145,7 @@ AIRFRAMES: dict[str, Airframe] = {
     "orion": Airframe(
         name="orion",
         length_m=35.6,
-        radii_of_gyration=(0.25, 0.34, 0.45),
+        radii_of_gyration=(0.34, 0.38, 0.50),
         cl_linear_end=1.25,
         cl_stall=1.40,
         cl_design=1.05,
@@ -105,7 +154,7 @@ AIRFRAMES: dict[str, Airframe] = {
         cd_beta=0.20,
         cl_beta=-0.10,
         cl_p=-0.45,
-        cl_r=0.20,
+        cl_r=0.28,
         cl_da=0.15,
         cl_dr=0.008,
         static_margin=0.15,
@@ -113,8 +162,8 @@ AIRFRAMES: dict[str, Airframe] = {
         cm_alphadot=-6.0,
         cm_de=-1.40,
         cn_beta=0.12,
-        cn_p=-0.05,
-        cn_r=-0.20,
+        cn_p=-0.13,
+        cn_r=-0.22,
         cn_da=-0.005,
         cn_dr=-0.09,
         elevator_max_rad=25 * D,
@@ -123,6 +172,29 @@ AIRFRAMES: dict[str, Airframe] = {
         towpoint_b_m=(-3.0, 0.0, 1.5),
         v_floor_m_s=40.0,
         notes="P-3C-like four-engine turboprop; tow point on the belly 3 m aft of the CG.",
+        engine_kind="turboprop",
+        engines_y_m=(-8.9, -4.4, 4.4, 8.9),
+        prop_x_fwd_m=4.0,
+        prop_diameter_m=4.11,
+        prop_blades=6,
+        prop_chord_over_radius=0.15,
+        prop_rpm=1020.0,
+        prop_gear_ratio=13.54,
+        prop_ixx_kg_m2=350.0,
+        prop_beta_max_rad=60 * D,
+        design_altitude_m=1921.19,
+        design_airspeed_m_s=106.379,
+        spool_tau_s=0.2,
+        # python scripts/powerplant_check.py (rigid body held at the design point, 15 s per point)
+        throttle_law=((0.0, -0.0324), (0.1, 0.0364), (0.2, 0.1053), (0.3, 0.1927), (0.4, 0.2979), (0.5, 0.4031), (0.6, 0.5272), (0.7, 0.6428), (0.8, 0.7673), (0.9, 0.8836), (1.0, 1.0)),
+        ixz_ratio=0.04,
+        cl_r_per_cl=0.25,
+        cn_p_per_cl=-0.125,
+        cn_r_per_cl2=-0.02,
+        surface_tau_s=0.08,
+        surface_rate_rad_s=(30 * D, 40 * D, 40 * D),
+        throttle_tau_s=0.1,
+        throttle_rate_per_s=1.0,
     ),
     # Light single (Helio Courier / Cessna 180 class used by Nate Saint): length 8.5 m,
     # R_x 0.25, R_y 0.34, R_z 0.39 (Roskam Part V, single-engine propeller). Derivatives are
@@ -131,7 +203,7 @@ AIRFRAMES: dict[str, Airframe] = {
     "light": Airframe(
         name="light",
         length_m=8.5,
-        radii_of_gyration=(0.25, 0.34, 0.39),
+        radii_of_gyration=(0.28, 0.36, 0.42),
         cl_linear_end=1.30,
         cl_stall=1.50,
         cl_design=1.05,
@@ -140,7 +212,7 @@ AIRFRAMES: dict[str, Airframe] = {
         cd_beta=0.17,
         cl_beta=-0.09,
         cl_p=-0.47,
-        cl_r=0.10,
+        cl_r=0.28,
         cl_da=0.18,
         cl_dr=0.015,
         static_margin=0.15,
@@ -148,8 +220,8 @@ AIRFRAMES: dict[str, Airframe] = {
         cm_alphadot=-5.2,
         cm_de=-1.28,
         cn_beta=0.07,
-        cn_p=-0.03,
-        cn_r=-0.10,
+        cn_p=-0.13,
+        cn_r=-0.12,
         cn_da=-0.005,
         cn_dr=-0.065,
         elevator_max_rad=25 * D,
@@ -158,6 +230,29 @@ AIRFRAMES: dict[str, Airframe] = {
         towpoint_b_m=(-0.5, 0.0, 0.5),
         v_floor_m_s=20.0,
         notes="Light single; tow point under the fuselage 0.5 m aft of the CG.",
+        engine_kind="piston",
+        prop_x_fwd_m=1.8,
+        prop_diameter_m=2.4,
+        prop_blades=3,
+        prop_chord_over_radius=0.12,
+        prop_rpm=2000.0,
+        prop_gear_ratio=1.35,
+        prop_ixx_kg_m2=8.0,
+        prop_beta_max_rad=45 * D,
+        design_altitude_m=2868.65,
+        design_airspeed_m_s=53.322,
+        critical_altitude_m=4500.0,
+        power_calibration=1.193,
+        # python scripts/powerplant_check.py (rigid body held at the design point, 15 s per point)
+        throttle_law=((0.0, -0.5679), (0.1, -0.5515), (0.2, -0.5259), (0.3, -0.4008), (0.4, -0.2012), (0.5, 0.0281), (0.6, 0.2994), (0.7, 0.6062), (0.8, 0.9336), (0.9, 0.9933), (1.0, 1.0)),
+        ixz_ratio=0.015,
+        cl_r_per_cl=0.25,
+        cn_p_per_cl=-0.125,
+        cn_r_per_cl2=-0.02,
+        surface_tau_s=0.1,
+        surface_rate_rad_s=(30 * D, 30 * D, 30 * D),
+        throttle_tau_s=0.1,
+        throttle_rate_per_s=1.0,
     ),
     # F/A-18A-like (span 11.43 m and area 37.2 m^2 are the F/A-18A's): length 17.1 m,
     # R_x 0.27, R_y 0.38, R_z 0.47 (Roskam Part V, fighter class). Derivatives of the
@@ -173,9 +268,9 @@ AIRFRAMES: dict[str, Airframe] = {
         cy_beta=-0.70,
         cy_dr=0.12,
         cd_beta=0.25,
-        cl_beta=-0.08,
+        cl_beta=-0.092,
         cl_p=-0.30,
-        cl_r=0.15,
+        cl_r=0.24,
         cl_da=0.10,
         cl_dr=0.01,
         static_margin=0.08,
@@ -183,8 +278,8 @@ AIRFRAMES: dict[str, Airframe] = {
         cm_alphadot=-2.0,
         cm_de=-0.70,
         cn_beta=0.12,
-        cn_p=-0.03,
-        cn_r=-0.25,
+        cn_p=-0.085,
+        cn_r=-0.265,
         cn_da=-0.005,
         cn_dr=-0.07,
         elevator_max_rad=25 * D,
@@ -193,6 +288,16 @@ AIRFRAMES: dict[str, Airframe] = {
         towpoint_b_m=(-2.0, 0.0, 1.0),
         v_floor_m_s=40.0,
         notes="Fighter; tow point on the centreline pylon station 2 m aft of the CG.",
+        ixz_ratio=0.08,
+        cl_beta_per_cl=-0.04,
+        cl_r_per_cl=0.20,
+        cn_p_per_cl=-0.08,
+        cn_r_per_cl2=-0.015,
+        surface_tau_s=1 / 20.2,
+        surface_rate_rad_s=(60 * D, 80 * D, 120 * D),
+        throttle_tau_s=0.1,
+        throttle_rate_per_s=1.0,
+        spool_rate_pct_s=12.0,
     ),
 }
 
@@ -220,6 +325,11 @@ def airframe(name: str) -> Airframe:
     if key not in AIRFRAMES:
         raise ValueError(f"aircraft = {name!r} is unknown: choose one of {', '.join(AIRFRAMES)}")
     return AIRFRAMES[key]
+
+
+def ixz_kg_m2(mass_kg: float, span_m: float, fr: Airframe) -> float:
+    """I_xz (kg m^2): the integral of x z dm in body axes (x fwd, z down), ``ixz_ratio`` I_xx."""
+    return fr.ixz_ratio * inertia_kg_m2(mass_kg, span_m, fr)[0]
 
 
 def inertia_kg_m2(mass_kg: float, span_m: float, fr: Airframe) -> tuple:
@@ -265,3 +375,18 @@ def stall_drag_table(cl_alpha: float, alpha0_rad: float, fr: Airframe):
     a_pk = a_lin + 2.0 * (fr.cl_stall - fr.cl_linear_end) / cl_alpha
     a_neg = alpha0_rad - 1.0 / cl_alpha
     return [-40 * D, a_neg - 6 * D, a_neg, a_pk, a_pk + 6 * D, 40 * D], [0.3, 0.1, 0.0, 0.0, 0.1, 0.3]
+
+
+def roll_damping_table(cl_alpha: float, alpha0_rad: float, fr: Airframe):
+    """Breakpoints of C_l,p(alpha) / C_l,p: the local lift slope dC_L/dalpha of ``lift_table`` over C_L_alpha.
+
+    Strip theory (DATCOM Sec. 7.1.2.2; Etkin & Reid Sec. 5.x): the roll damping of a wing is
+    proportional to its sections' lift-curve slope. 1 on the linear part, falling linearly
+    to 0 at the stall peak (the parabolic cap's slope), -0.2 past it (the lift drop: a wing
+    that autorotates), back to 0.2 on the flat post-stall plateau; mirrored at negative stall.
+    """
+    a_lin = alpha0_rad + fr.cl_linear_end / cl_alpha
+    a_pk = a_lin + 2.0 * (fr.cl_stall - fr.cl_linear_end) / cl_alpha
+    a_neg = alpha0_rad - 1.0 / cl_alpha
+    alphas = [-40 * D, a_neg - 6 * D, a_neg - 3 * D, a_neg, a_lin, a_pk, a_pk + 3 * D, a_pk + 6 * D, 40 * D]
+    return alphas, [0.2, 0.2, -0.2, 1.0, 1.0, 0.0, -0.2, 0.2, 0.2]

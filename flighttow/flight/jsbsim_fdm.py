@@ -75,7 +75,7 @@ _STATE_PROPERTIES = (
     "velocities/ecef-x-fps", "velocities/ecef-y-fps", "velocities/ecef-z-fps",
     "attitude/phi-rad", "attitude/theta-rad", "attitude/psi-rad", "aero/alpha-rad", "aero/beta-rad",
     "position/lat-geod-rad", "position/long-gc-rad", "velocities/p-rad_sec", "velocities/q-rad_sec",
-    "velocities/r-rad_sec", "velocities/vt-fps", "propulsion/engine/thrust-lbs", "position/geod-alt-ft",
+    "velocities/r-rad_sec", "velocities/vt-fps", "forces/fbx-prop-lbs", "position/geod-alt-ft",
 )
 """What ``state`` reads each control step, in its order (property nodes cached at load)."""
 
@@ -240,16 +240,66 @@ class JSBSimAircraft:
             f["ic/vw-mag-fps"] = math.hypot(w_ned[0], w_ned[1]) / FT
             f["ic/vw-dir-deg"] = math.degrees(math.atan2(w_ned[1], w_ned[0]))  # direction it blows TO
         f.run_ic()
-        f["propulsion/set-running"] = -1
+        self._start_engines()
         f["fcs/throttle-cmd-norm"] = float(throttle)
         mixture = getattr(self.airframe, "mixture", None)
         if mixture is not None:  # an identified model: its best mixture, constant-speed propellers at fine pitch
             f["fcs/mixture-cmd-norm"] = float(mixture)
             f["fcs/advance-cmd-norm"] = 1.0
+        self._settle_engines()
         self.set_tow_force_enu((0.0, 0.0, 0.0))
         self.set_tow_force_body((0.0, 0.0, 0.0))
         if wind_enu_m_s is not None:
             self.set_wind_enu(wind_enu_m_s)  # the full vector (run_ic set the horizontal part already)
+
+    def _start_engines(self) -> None:
+        """Start every engine: ``set-running``, except turboprops, whose running flags are set directly.
+
+        ``set-running`` marches each engine to a steady state in 0.5 s steps at full throttle
+        (FGPropulsion::GetSteadyState), an explicit integration of the propeller speed that the
+        turboprop's fixed blade angle makes diverge: a one-step thrust of 3e8 N at the orion's
+        350 kg m^2 (2.5e9 N at 120 kg m^2). A turboprop with its running flag set and its fuel
+        cutoff open starts at idle N1 at its next step after ``run_ic`` (FGTurboProp's trim phase)
+        with no march; the held settle (``_settle_engines``) then spools it to the throttle.
+        Pistons keep ``set-running`` (their start needs the propeller turning; its march gives
+        -1.5 kN for one step on the light, inside the held settle).
+        """
+        f = self.fdm
+        pm = f.get_property_manager()
+        n = int(f.get_propulsion().get_num_engines())
+        turboprop = [pm.hasNode(f"propulsion/engine[{i}]/n1") and pm.hasNode(f"propulsion/engine[{i}]/propeller-rpm")
+                     for i in range(n)]
+        if n and all(turboprop):
+            for i in range(n):
+                f[f"propulsion/engine[{i}]/set-running"] = 1
+            f["propulsion/cutoff_cmd"] = 0
+            f.run_ic()
+        else:
+            f["propulsion/set-running"] = -1
+
+    def _settle_engines(self) -> None:
+        """Run engines, governors, propellers and actuators ``PROPELLER_SETTLE_S`` with the rigid body held.
+
+        JSBSim's engine start (``set-running``) marches the engines to a steady state in 0.5 s
+        steps at full throttle: it leaves the turbine at full thrust (the fighter started at
+        160 kN against its 46 kN trim) and propeller speed and thrust far from the flight's
+        (up to 1e9 N for the orion's propellers). Held at the initial state with the throttle
+        given, spools reach the trim throttle's speed and the FCS governor brings each propeller
+        to its governed speed. The held rigid body keeps its inertial position while the Earth
+        turns under it (~3 km in 10 s), so ``run_ic_keeping_engines`` then puts it back at the
+        initial state (engines, spools and propellers keep their speed: no restart transient)
+        and the clock is set back to 0. Test: tests/test_engine_start.py.
+        """
+        f = self.fdm
+        saved = [f[p] for p in _FREEZE]
+        for p in _FREEZE:
+            f[p] = 0
+        for _ in range(int(round(PROPELLER_SETTLE_S / self.dt_s))):
+            f.run()
+        for p, v in zip(_FREEZE, saved):
+            f[p] = v
+        run_ic_keeping_engines(f)
+        f.set_sim_time(0.0)
 
     # ------------------------------------------------------------------ atmosphere
     def set_wind_enu(self, wind_enu_m_s) -> None:
@@ -422,7 +472,7 @@ class JSBSimAircraft:
             beta_rad=beta,
             airspeed_m_s=vt * FT,
             bank_wind_rad=wind_axis_bank(c_ned_b, alpha, beta),
-            thrust_n=thrust * LBF,
+            thrust_n=thrust * LBF,  # all engines' propulsive force along body x
             c_enu_b=c_enu_b,
             altitude_m=alt * FT,
         )
@@ -478,9 +528,45 @@ def quiet_stdout():
         os.close(null)
 
 
+PROPELLER_SETTLE_S = 10.0
+"""Seconds the engines run with the rigid body held before a flight starts (``_settle_engines``)."""
 _FREEZE = ("simulation/integrator/rate/rotational", "simulation/integrator/rate/translational",
            "simulation/integrator/position/rotational", "simulation/integrator/position/translational")
 """JSBSim's integrator selectors; 0 (eNone) holds the rigid body while the engines keep running."""
+
+
+_SPOOL = ("n1", "n2")
+"""Spool speeds (percent) of JSBSim's turbine and turboprop engines (``propulsion/engine[i]/n1``, ``n2``)."""
+
+
+def spool_nodes(fdm) -> list:
+    """The spool-speed property nodes the model's engines have (none for pistons and electric motors)."""
+    pm = fdm.get_property_manager()
+    names = (f"propulsion/engine[{i}]/{s}" for i in range(int(fdm.get_propulsion().get_num_engines())) for s in _SPOOL)
+    return [pm.get_node(n) for n in names if pm.hasNode(n)]
+
+
+def run_ic_keeping_engines(fdm, nodes=None) -> None:
+    """JSBSim's ``run_ic`` without its engine restart: spools keep the speed they had.
+
+    ``run_ic`` computes the models with a time step of 0, which puts every turbine and
+    turboprop in its trim phase; their next step with a time step > 0 sets N1 (and N2) back
+    to idle (FGTurbine/FGTurboProp::Calculate, jsbsim 1.3.3): 0.5 s of thrust transient for
+    the orion at each start, and a history that made held trims depend on the previous one.
+    Here one step of 1e-9 s takes that reset and the spool speeds read before ``run_ic`` are
+    written back. Propeller speeds, governors and actuators are not touched by ``run_ic``;
+    the clock advances by 1e-9 s (the caller may set it back).
+    """
+    nodes = spool_nodes(fdm) if nodes is None else nodes
+    saved = [n.get_double_value() for n in nodes]
+    fdm.run_ic()
+    if nodes:
+        dt = fdm.get_delta_t()
+        fdm.set_dt(1e-9)
+        fdm.run()
+        fdm.set_dt(dt)
+        for n, v in zip(nodes, saved):
+            n.set_double_value(v)
 
 
 class JSBSimProbe:
@@ -524,18 +610,28 @@ class JSBSimProbe:
             "cg_in": [f["inertia/cg-x-in"], f["inertia/cg-y-in"], f["inertia/cg-z-in"]],
         }
 
-    def _set_level_ic(self, altitude_m: float, airspeed_m_s: float, alpha_rad: float = 0.0) -> None:
+    def _set_level_ic(self, altitude_m: float, airspeed_m_s: float, alpha_rad: float = 0.0, restart: bool = True) -> None:
+        """Level IC at (h, V, alpha); engines started (``restart`` False: only if not all running, and
+        then the running ones keep their spool and propeller speeds: ``run_ic_keeping_engines``)."""
         f = self.fdm
         for k, v in (("lat-geod-deg", 45.0), ("long-gc-deg", 0.0), ("h-sl-ft", altitude_m / FT), ("psi-true-deg", 0.0),
                      ("phi-rad", 0.0), ("beta-rad", 0.0), ("gamma-rad", 0.0), ("alpha-rad", alpha_rad),
                      ("vt-fps", airspeed_m_s / FT), ("p-rad_sec", 0.0), ("q-rad_sec", 0.0), ("r-rad_sec", 0.0)):
             f[f"ic/{k}"] = v
         f["propulsion/fuel_freeze"] = 1
+        if not restart and all(f[f"propulsion/engine[{i}]/set-running"] for i in range(self.n_engines)):
+            run_ic_keeping_engines(f)
+            return
         f.run_ic()
         f["propulsion/set-running"] = -1
         for i in range(self.n_engines):
             f[f"fcs/mixture-cmd-norm[{i}]"] = 1.0
             f[f"fcs/advance-cmd-norm[{i}]"] = 1.0  # constant-speed propellers: fine pitch (max rpm)
+
+    def propeller_driven(self) -> bool:
+        """Whether every engine drives a JSBSim propeller (a power-limited aircraft)."""
+        return self.n_engines > 0 and all(self.fdm.get_property_manager().hasNode(f"propulsion/engine[{i}]/propeller-rpm")
+                                          for i in range(self.n_engines))
 
     def _aero(self) -> dict:
         f = self.fdm
@@ -551,6 +647,8 @@ class JSBSimProbe:
         Returns alpha, C_L and C_D (JSBSim's wind-axis aerodynamic forces over q S; JSBSim stores
         lift and drag positive), thrust along body x, throttle and the total elevator command.
         """
+        if getattr(self, "_held_only", False):  # do_trim failed on this propeller model before
+            return self._held_level_trim(altitude_m, airspeed_m_s, mixture)
         self._set_level_ic(altitude_m, airspeed_m_s, 0.05)
         for i in range(self.n_engines):
             self.fdm[f"fcs/mixture-cmd-norm[{i}]"] = mixture
@@ -558,11 +656,33 @@ class JSBSimProbe:
             with quiet_stdout():
                 self.fdm.do_trim(1)
         except Exception:  # TrimFailureError, or another JSBSim error from a diverging trim
-            return None
+            return self._held_level_trim(altitude_m, airspeed_m_s, mixture)
         out = self._aero()
         if not all(math.isfinite(v) for v in out.values()):
             return None
         return out
+
+    def _held_level_trim(self, altitude_m: float, airspeed_m_s: float, mixture: float) -> dict | None:
+        """Fallback when ``do_trim`` fails: the held-body trim (constant-speed propellers; ``held_trim``)."""
+        from .held_trim import held_level_trim
+
+        try:
+            self.fdm["propulsion/engine[0]/propeller-rpm"]
+        except KeyError:  # no propeller: do_trim's failure stands
+            return None
+        # JSBSim's trim fails on every speed of a constant-speed propeller (module held_trim): the
+        # rest of the sweep goes to the held trim directly (do_trim's 0.5 s engine marching
+        # leaves the propellers far from their governed speed, and takes up to 15 s a trim)
+        self._held_only = True
+        for i in range(self.n_engines):
+            self.fdm[f"fcs/mixture-cmd-norm[{i}]"] = mixture
+        guess = getattr(self, "_held_guess", (0.1, 0.0, 0.7, 0.0, 0.0, 0.0))
+        tr = held_level_trim(self, altitude_m, airspeed_m_s, x0=guess, iterations=8)
+        if not tr.converged:
+            return None
+        self._held_guess = (tr.alpha_rad, tr.lateral_rad, tr.throttle, tr.elevator, tr.aileron, tr.rudder)
+        out = self._aero() | {"throttle": tr.throttle, "elevator": tr.elevator}
+        return out if all(math.isfinite(v) for v in out.values()) else None
 
     def held_full_throttle(self, altitude_m: float, airspeed_m_s: float, alpha_rad: float,
                            settle_s: float = 10.0, mixture: float = 1.0) -> float:
@@ -626,12 +746,27 @@ class JSBSimProbe:
 
     def held_thrust_at_throttle(self, altitude_m: float, airspeed_m_s: float, alpha_rad: float, throttle: float,
                                 settle_s: float = 6.0, mixture: float = 1.0) -> float:
-        """Thrust (N, body x) at ``throttle`` with the rigid body held (as ``held_full_throttle``)."""
-        self._set_level_ic(altitude_m, airspeed_m_s, alpha_rad)
+        """Thrust (N, body x) at ``throttle`` with the rigid body held (as ``held_full_throttle``).
+
+        Running engines are not restarted (a restart marches them at full throttle and can stall a
+        piston at full-rich mixture); after ``settle_s`` the run goes on in 0.5 s chunks until the
+        thrust changes by less than 1e-5 of itself (at most 40 s), so that the value does not
+        depend on the previous call's state.
+        """
+        self._set_level_ic(altitude_m, airspeed_m_s, alpha_rad, restart=False)
         with self._rigid_body_held() as f:
             for i in range(self.n_engines):
                 f[f"fcs/throttle-cmd-norm[{i}]"] = throttle
                 f[f"fcs/mixture-cmd-norm[{i}]"] = mixture
             for _ in range(int(round(settle_s / self.dt_s))):
                 f.run()
+            prev, t = f["forces/fbx-prop-lbs"], settle_s
+            while t < 40.0:
+                for _ in range(int(round(0.5 / self.dt_s))):
+                    f.run()
+                t += 0.5
+                thrust = f["forces/fbx-prop-lbs"]
+                if abs(thrust - prev) <= 1e-5 * abs(thrust) + 1e-3:
+                    break
+                prev = thrust
             return f["forces/fbx-prop-lbs"] * LBF

@@ -98,6 +98,9 @@ class Mission:
     ``length_m`` at ``winch_rate_m_s`` (straight start), the drogue-altitude hold by length out,
     the periodic length command, a payload pickup (``ground``) or delivery; the winch's limits
     ``winch_*``. None takes the defaults in ``winch_mission.DEFAULTS``.
+    Sensors (``flighttow.flight.sensors``, ``estimation``): the autopilot flies on simulated GPS,
+    AHRS, air data and a tow load cell (seed ``sensor_seed``; ``gps_noise_m`` the GPS position
+    error's sigma, default 1.7 m per horizontal axis) unless ``ideal_sensors`` (the truth).
     """
 
     aircraft: str
@@ -161,6 +164,9 @@ class Mission:
     capture_speed_m_s: float | None = None
     payload_deliver: bool = False
     reel_in_to_m: float | None = None
+    ideal_sensors: bool = False
+    sensor_seed: int = 1
+    gps_noise_m: float | None = None
 
     def __post_init__(self):
         from .cosim import TURBULENCE
@@ -177,7 +183,10 @@ class Mission:
             "length_m": length, "diameter_mm": diameter, "masses": masses,
             "turbulence_seed": check_int("turbulence-seed", self.turbulence_seed, 0, 2**31 - 1),
             "drogue_gps_seed": check_int("drogue-gps-seed", self.drogue_gps_seed, 0, 2**32 - 1),
+            "sensor_seed": check_int("sensor-seed", self.sensor_seed, 0, 2**32 - 1),
         }
+        if self.gps_noise_m is not None:
+            chk["gps_noise_m"] = check_range("gps-noise", self.gps_noise_m, 0.0, 100.0, unit="m")
         chk.update(self._checked_orbit())
         for k, v in chk.items():
             object.__setattr__(self, k, v)
@@ -409,6 +418,7 @@ class MissionResult:
             "warnings": self.warnings,
             "lumping": self.mission.lumping,
             "integrator": self.mission.integrator,
+            "sensors": self.record.meta.get("sensors"),
         })
         if self.cable_integrator is not None:
             out["cable_integrator"] = self.cable_integrator
@@ -514,6 +524,9 @@ def _prepare(m: Mission, log=None):
                         wind_shear_exponent=m.wind_shear_exponent or 0.0,
                         wind_ref_altitude_m=10.0 if m.wind_ref_altitude_m is None else float(m.wind_ref_altitude_m),
                         turbulence=m.turbulence_severity if m.turbulence else None, turbulence_seed=m.turbulence_seed)
+    from .sensors import sensor_spec
+
+    setup.sensors = sensor_spec(m.ideal_sensors, m.sensor_seed, m.gps_noise_m)
     steq = None
     if m.start == "straight":
         setup.start = "straight"
@@ -717,6 +730,16 @@ def _fly(m: Mission, setup, load, progress, schedule=None, settings=None):
     return _attach_nodes(rec, load, m.cable), ({} if sink is None else sink.close())
 
 
+def _unkicked_twin(m: Mission, setup, eq, steq):
+    """On the sensors, the same flight without the kick (same seeds, no records; ``flight.kick``), else None."""
+    if m.ideal_sensors:
+        return None
+    from .cosim import fly
+
+    twin, _ = _tow_load(replace(m, kick_m=0.0), setup, eq, steq)
+    return fly(setup, twin, progress=False)
+
+
 def _window_start(m: Mission, rec, setup, kick_time_s=None, eq=None) -> float:
     """Start of the averaging window: after two orbits (at most half the run), the second half in
     wind (the start is the calm state), the roll-in and descent after a straight start; after a
@@ -876,9 +899,9 @@ def _fly_mission(mission: Mission, *, progress=None, log=None) -> MissionResult:
 
         eqk = res.equilibrium if not m.windy else solve_equilibrium(
             cable, drogue, res.drogue["towpoint_orbit_radius_m"], sv["omega_rad_s"], eq.drogue_altitude_m)
-        res.kick = compare_kick(rec, load, eqk, m.kick_m)
+        res.kick = compare_kick(rec, load, eqk, m.kick_m, reference=_unkicked_twin(m, setup, eq, steq))
     res.settling = settling(rec, t_from, cmd.omega_rad_s, (cmd if keeper is None else keeper.cmd).centre_enu_m,
-                            m.cable, start=res.start, kick=res.kick)
+                            m.cable, start=res.start, kick=res.kick, drogue_circle_radius=m.cable and not m.windy)
     plots = _predict_and_plot(m, rec, rec_path, res, cmd, comp, keeper)
     res.records = res_records
     res.wall_s = wall
