@@ -860,9 +860,13 @@ class ImplicitCableIntegrator(_Stepper):
         self._info = np.zeros(3)  # substeps, largest error norm, slack segments (``advance_implicit_kernel``)
         self._halving_dt = None
         self._min_halving = 0
+        self._packed = None  # the attributes they were built from and the arguments (``_kernel_args``)
 
     def advance(self, dt: float, p0, v0, p1, v1) -> np.ndarray:
-        """Advance by ``dt`` while the towpoint moves from (p0, v0) to (p1, v1); return the mean force on it."""
+        """Advance by ``dt`` while the towpoint moves from (p0, v0) to (p1, v1); return the mean force on it.
+
+        The flight calls this every control step: the kernel's constant arguments are packed once
+        (``_kernel_args``) and rebuilt only when an attribute they hold is replaced."""
         if not dt > 0:
             raise ValueError(f"dt = {dt!r} must be > 0")
         out = np.empty(3)
@@ -870,22 +874,38 @@ class ImplicitCableIntegrator(_Stepper):
         if dt != self._halving_dt:  # the split dt_max asks for, per caller step size
             self._halving_dt = dt
             self._min_halving = 0 if self.dt_max_s is None else max(0, math.ceil(math.log2(dt / self.dt_max_s) - 1e-9))
-        status = advance_implicit_kernel(
-            self.pos, self.vel, float(dt), _vec3(p0), _vec3(v0), _vec3(p1), _vec3(v1),
-            *self._wind, self.mass_kg, self.segment_lengths_m, *self._params, self.tension_limit_n,
-            self.tol_position, self.tol_velocity_m_s, out, self.tensions_n, info, self._work, self._min_halving,
-        )
+            self._packed = None
+        head, mid, tail = self._kernel_args()
+        status = advance_implicit_kernel(*head, float(dt), _vec3(p0), _vec3(v0), _vec3(p1), _vec3(v1), *mid, out, *tail)
         self.t += dt
         self.steps += 1
-        self.substeps = int(info[0])
+        self.substeps = substeps = int(info[0])
         self.error_norm = float(info[1])
-        self.substep_s = dt / self.substeps
-        self.min_step_s = min(self.min_step_s, self.substep_s)
-        if self.substeps > 1 and (self.dt_max_s is None or self.substep_s < 0.5 * self.dt_max_s):
+        self.substep_s = step = dt / substeps
+        if step < self.min_step_s:
+            self.min_step_s = step
+        if substeps > 1 and (self.dt_max_s is None or step < 0.5 * self.dt_max_s):
             self.reduced_steps += 1  # split by the error estimate, not only by dt_max
         if status == 0 and self.check_slack and 2 * int(info[2]) > self.model.n >= 4:
             status = 4
         return self._finish(status, out)
+
+    def _kernel_args(self) -> tuple:
+        """``advance_implicit_kernel``'s arguments but the step's own (dt, tow point path, force):
+        (before dt, between the path and the force, after it), built again when any attribute they
+        come from was replaced (a winch assigns new masses and lengths; tests change the limits)."""
+        packed = self._packed
+        if (packed is not None and packed[0] is self.mass_kg and packed[1] is self.segment_lengths_m
+                and packed[2] is self.pos and packed[3] is self.vel and packed[4] is self.tensions_n
+                and packed[5] == (self.tension_limit_n, self.tol_position, self.tol_velocity_m_s)):
+            return packed[6]
+        args = ((self.pos, self.vel),
+                (*self._wind, self.mass_kg, self.segment_lengths_m, *self._params, self.tension_limit_n,
+                 self.tol_position, self.tol_velocity_m_s),
+                (self.tensions_n, self._info, self._work, self._min_halving))
+        self._packed = (self.mass_kg, self.segment_lengths_m, self.pos, self.vel, self.tensions_n,
+                        (self.tension_limit_n, self.tol_position, self.tol_velocity_m_s), args)
+        return args
 
     def report(self) -> dict:
         """JSON-ready step statistics."""

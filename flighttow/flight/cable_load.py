@@ -158,9 +158,10 @@ class CableTow:
         if self.kick_time_s is not None and self.kicked_at_s is None and t0 >= self.kick_time_s:
             self.kick(self.kick_m)
             self.kicked_at_s = float(t0)
-        self.force_enu_n = self.integ.advance(dt, p0_enu, v0_enu, p1_enu, v1_enu).copy()
-        ten = self.integ.tensions_n
-        k = int(np.argmax(ten))
+        integ = self.integ
+        self.force_enu_n = integ.advance(dt, p0_enu, v0_enu, p1_enu, v1_enu).copy()
+        ten = integ.tensions_n
+        k = int(ten.argmax())  # the first largest, as np.argmax
         if ten[k] > self.breaking_tension_n:
             raise SimulationError(
                 f"the cable broke: tension {ten[k]:.0f} N in segment {k} (0 = at the drogue, {self.model.n - 1} = at the "
@@ -234,7 +235,7 @@ class StraightCableTow(CableTow):
             self._snapshot(t0)
         force = super().step(t0, dt, p0_enu, v0_enu, p1_enu, v1_enu)
         ten = self.integ.tensions_n
-        k = int(np.argmax(ten))
+        k = int(ten.argmax())  # the first largest, as np.argmax
         if ten[k] > self.peak_tension_n:
             self.peak_tension_n = float(ten[k])
             self.peak_tension_t_s = float(t0 + dt)

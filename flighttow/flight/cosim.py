@@ -158,12 +158,14 @@ def towpoint_state(st, lever_b_m):
     """(p_tp, v_tp) of the tow point in ENU from a state with ``c_enu_b`` (see module docstring)."""
     c0, c1, c2 = st.c_enu_b.tolist()  # plain floats: this runs every control step
     w0, w1, w2 = st.rates_b_rad_s.tolist()
-    r0, r1, r2 = (float(x) for x in lever_b_m)
+    r0, r1, r2 = float(lever_b_m[0]), float(lever_b_m[1]), float(lever_b_m[2])
     q0, q1, q2 = w1 * r2 - w2 * r1, w2 * r0 - w0 * r2, w0 * r1 - w1 * r0
-    p = st.pos_enu_m + np.array((c0[0] * r0 + c0[1] * r1 + c0[2] * r2, c1[0] * r0 + c1[1] * r1 + c1[2] * r2,
-                                 c2[0] * r0 + c2[1] * r1 + c2[2] * r2))
-    v = st.vel_enu_m_s + np.array((c0[0] * q0 + c0[1] * q1 + c0[2] * q2, c1[0] * q0 + c1[1] * q1 + c1[2] * q2,
-                                   c2[0] * q0 + c2[1] * q1 + c2[2] * q2))
+    x0, x1, x2 = st.pos_enu_m.tolist()  # the same IEEE sums as the arrays' (one array made per vector)
+    u0, u1, u2 = st.vel_enu_m_s.tolist()
+    p = np.array((x0 + (c0[0] * r0 + c0[1] * r1 + c0[2] * r2), x1 + (c1[0] * r0 + c1[1] * r1 + c1[2] * r2),
+                  x2 + (c2[0] * r0 + c2[1] * r1 + c2[2] * r2)))
+    v = np.array((u0 + (c0[0] * q0 + c0[1] * q1 + c0[2] * q2), u1 + (c1[0] * q0 + c1[1] * q1 + c1[2] * q2),
+                  u2 + (c2[0] * q0 + c2[1] * q1 + c2[2] * q2)))
     return p, v
 
 
@@ -295,7 +297,7 @@ def fly(setup: FlightSetup, load: TowLoad | None = None, *, autopilot: OrbitAuto
         sev, w20 = TURBULENCE[setup.turbulence]
         fdm.set_turbulence(sev, w20, seed=setup.turbulence_seed)
     ap = autopilot or OrbitAutopilot(ac, fr, lead if straight else orbit)
-    lever = fdm.towpoint_b_m
+    lever = tuple(float(x) for x in fdm.towpoint_b_m)  # plain floats, read by towpoint_state every step
     sub = max(1, int(setup.control_every))
     dtc = setup.dt_s * sub
     n_steps = int(round(setup.duration_s / dtc))
