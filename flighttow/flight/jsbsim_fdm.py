@@ -140,17 +140,27 @@ def body_attitude(v_ned, bank_wind_rad: float, alpha_rad: float, beta_rad: float
     return np.column_stack([xb, yb, zb])
 
 
+def _mat3_rows(a, b) -> tuple:
+    """The product a b of two 3x3 matrices given as rows (plain floats, each entry summed in the
+    order a_i0 b_0j + a_i1 b_1j + a_i2 b_2j)."""
+    (a00, a01, a02), (a10, a11, a12), (a20, a21, a22) = a
+    (b00, b01, b02), (b10, b11, b12), (b20, b21, b22) = b
+    return ((a00 * b00 + a01 * b10 + a02 * b20, a00 * b01 + a01 * b11 + a02 * b21, a00 * b02 + a01 * b12 + a02 * b22),
+            (a10 * b00 + a11 * b10 + a12 * b20, a10 * b01 + a11 * b11 + a12 * b21, a10 * b02 + a11 * b12 + a12 * b22),
+            (a20 * b00 + a21 * b10 + a22 * b20, a20 * b01 + a21 * b11 + a22 * b21, a20 * b02 + a21 * b12 + a22 * b22))
+
+
 def wind_axis_bank(c_ned_b, alpha_rad: float, beta_rad: float) -> float:
     """Bank mu of the lift vector about the airspeed vector (see the module docstring), rad.
 
     ``c_ned_b`` is the body -> local NED rotation (3x3, any indexable). Plain floats for speed.
     """
     ca, sa, cb, sb = math.cos(alpha_rad), math.sin(alpha_rad), math.cos(beta_rad), math.sin(beta_rad)
-    c = c_ned_b
-    xb = (ca * cb, sb, sa * cb)
-    yb = (-ca * sb, cb, -sa * sb)
-    xw = [c[i][0] * xb[0] + c[i][1] * xb[1] + c[i][2] * xb[2] for i in range(3)]
-    yw = [c[i][0] * yb[0] + c[i][1] * yb[1] + c[i][2] * yb[2] for i in range(3)]
+    c0, c1, c2 = c_ned_b[0], c_ned_b[1], c_ned_b[2]
+    x0, x1, x2 = ca * cb, sb, sa * cb  # x_b and y_b of the wind axes in body axes
+    y0, y1, y2 = -ca * sb, cb, -sa * sb
+    xw = (c0[0] * x0 + c0[1] * x1 + c0[2] * x2, c1[0] * x0 + c1[1] * x1 + c1[2] * x2, c2[0] * x0 + c2[1] * x1 + c2[2] * x2)
+    yw = (c0[0] * y0 + c0[1] * y1 + c0[2] * y2, c1[0] * y0 + c1[1] * y1 + c1[2] * y2, c2[0] * y0 + c2[1] * y1 + c2[2] * y2)
     nh = math.hypot(xw[0], xw[1])
     yh = (-xw[1] / nh, xw[0] / nh, 0.0)  # d x x_w with d = (0, 0, 1), normalised
     zh = (xw[1] * yh[2] - xw[2] * yh[1], xw[2] * yh[0] - xw[0] * yh[2], xw[0] * yh[1] - xw[1] * yh[0])
@@ -190,6 +200,8 @@ class JSBSimAircraft:
         pm = fdm.get_property_manager()
         self._getters = [pm.get_node(name).get_double_value for name in _STATE_PROPERTIES]
         self._tow_setters = [pm.get_node(f"external_reactions/tow/{c}").set_double_value for c in ("magnitude", "x", "y", "z")]
+        self._control_setters = [pm.get_node(f"fcs/{c}-cmd-norm").set_double_value
+                                 for c in ("elevator", "aileron", "rudder", "throttle")]
         self._wind_key = None
         self._wind_ecef = (0.0, 0.0, 0.0)
 
@@ -382,11 +394,11 @@ class JSBSimAircraft:
 
     def set_controls(self, elevator: float, aileron: float, rudder: float, throttle: float) -> None:
         """Write the normalised commands (clipped to their ranges)."""
-        f = self.fdm
-        f["fcs/elevator-cmd-norm"] = min(1.0, max(-1.0, elevator))
-        f["fcs/aileron-cmd-norm"] = min(1.0, max(-1.0, aileron))
-        f["fcs/rudder-cmd-norm"] = min(1.0, max(-1.0, rudder))
-        f["fcs/throttle-cmd-norm"] = min(1.0, max(0.0, throttle))
+        set_e, set_a, set_r, set_t = self._control_setters  # cached property nodes: every control step
+        set_e(min(1.0, max(-1.0, elevator)))
+        set_a(min(1.0, max(-1.0, aileron)))
+        set_r(min(1.0, max(-1.0, rudder)))
+        set_t(min(1.0, max(0.0, throttle)))
 
     def controls(self) -> dict:
         """Current commands and the trim commands JSBSim's trim may have set."""
@@ -457,9 +469,7 @@ class JSBSimAircraft:
         sl, cl, so, co = math.sin(lat), math.cos(lat), math.sin(lon), math.cos(lon)
         # ECEF <- local ENU at the aircraft (columns e, n, u), times NED -> ENU permutation
         a = ((-sl * co, -so, -cl * co), (-sl * so, co, -cl * so), (cl, 0.0, -sl))
-        ra = [[r[0] * a[0][j] + r[1] * a[1][j] + r[2] * a[2][j] for j in range(3)] for r in self._r0_rows]
-        c_enu_b = np.array([[q[0] * c_ned_b[0][j] + q[1] * c_ned_b[1][j] + q[2] * c_ned_b[2][j] for j in range(3)]
-                            for q in ra])
+        c_enu_b = np.array(_mat3_rows(_mat3_rows(self._r0_rows, a), c_ned_b))
         return FdmState(
             t_s=self.fdm.get_sim_time(),
             pos_enu_m=np.array((r00 * px + r01 * py + r02 * pz, r10 * px + r11 * py + r12 * pz,
