@@ -164,37 +164,38 @@ def euler_from_c_enu_b(c) -> tuple:
     return (math.atan2(-float(c[2][1]), -float(c[2][2])), -math.asin(s), math.atan2(float(c[0][0]), float(c[1][0])))
 
 
-class _Normal:
-    """Standard normal numbers from one generator, drawn in blocks (a Python float per call)."""
+def _normals(seed_seq):
+    """Standard normal numbers from one generator, drawn in blocks of 4096: a callable giving a Python
+    float per call (the bound ``__next__`` of a generator over the blocks: no Python-level call per number)."""
+    rng = np.random.default_rng(seed_seq)
 
-    def __init__(self, seed_seq):
-        self._rng = np.random.default_rng(seed_seq)
-        self._buf = self._rng.standard_normal(4096).tolist()
-        self._i = 0
+    def blocks():
+        while True:
+            yield from rng.standard_normal(4096).tolist()
 
-    def __call__(self) -> float:
-        if self._i >= len(self._buf):
-            self._buf = self._rng.standard_normal(4096).tolist()
-            self._i = 0
-        self._i += 1
-        return self._buf[self._i - 1]
+    return blocks().__next__
 
 
 class GaussMarkov:
     """A first-order Gauss-Markov process of stationary sigma and time constant tau (module docstring)."""
 
-    def __init__(self, sigma: float, tau_s: float, normal: _Normal):
+    def __init__(self, sigma: float, tau_s: float, normal):
         self.sigma, self.tau_s, self._n = float(sigma), float(tau_s), normal
         self.value = self.sigma * normal()
         self._dt = None
 
-    def step(self, dt_s: float) -> float:
-        """Advance by ``dt_s`` and return the new value."""
+    def coefficients(self, dt_s: float) -> tuple:
+        """(phi, sigma sqrt(1 - phi^2)) of a step of ``dt_s``: value <- phi value + drive n."""
         if dt_s != self._dt:
             self._dt = dt_s
             self._phi = math.exp(-dt_s / self.tau_s)
             self._drive = self.sigma * math.sqrt(1.0 - self._phi * self._phi)
-        self.value = self._phi * self.value + self._drive * self._n()
+        return self._phi, self._drive
+
+    def step(self, dt_s: float) -> float:
+        """Advance by ``dt_s`` and return the new value."""
+        phi, drive = self.coefficients(dt_s)
+        self.value = phi * self.value + drive * self._n()
         return self.value
 
 
@@ -225,7 +226,7 @@ class SensorSuite:
 
     def __init__(self, spec: SensorSpec, dt_s: float, aoa_vane: bool = False):
         self.spec, self.dt_s, self.aoa_vane = spec, float(dt_s), bool(aoa_vane)
-        streams = [_Normal(s) for s in np.random.SeedSequence(spec.seed).spawn(6)]
+        streams = [_normals(s) for s in np.random.SeedSequence(spec.seed).spawn(6)]
         self._n_gps, self._n_att, self._n_gyro, self._n_acc, self._n_air, self._n_lc = streams
         g, a, air = spec.gps, spec.ahrs, spec.air
         self._gps_bias = [GaussMarkov(g.pos_sigma_m * f, g.pos_tau_s, self._n_gps) for f in (1.0, 1.0, g.vert_factor)]
@@ -243,6 +244,12 @@ class SensorSuite:
         self._tension = None
         self._v_prev = None
         self.t_s = 0.0
+        # per-step constants of read() (the same numbers as the specs', looked up once)
+        dt = self.dt_s
+        self._att_coef = [gm.coefficients(dt) for gm in self._att_bias]
+        self._baro_coef = self._baro_bias.coefficients(dt)
+        self._k_read = (a.att_white_rad, a.gyro_white_rad_s, a.accel_white_m_s2, 1.0 + self._air_scale,
+                        air.airspeed_white_m_s, air.baro_white_m, air.aoa_white_rad, 1.0 / dt)
 
     def _gps(self, t, pos, vel):
         """Take a fix when due (its errors advanced by the time since the last); return the fixes delivered by t."""
@@ -293,30 +300,54 @@ class SensorSuite:
         return (tuple(float(st.pos_enu_m[i]) + b[i] for i in range(3)), tuple(float(x) for x in st.vel_enu_m_s))
 
     def read(self, st, force_enu_n) -> Readings:
-        """All sensors at the state ``st`` (time ``st.t_s``) with the tow force ``force_enu_n`` acting."""
+        """All sensors at the state ``st`` (time ``st.t_s``) with the tow force ``force_enu_n`` acting.
+
+        The arithmetic of ``_specific_force``, ``euler_from_c_enu_b`` and ``GaussMarkov.step``
+        written out on plain floats (it runs every control step); the random numbers are drawn in
+        the same order."""
         t = float(st.t_s)
         self.t_s = t
-        a, air, dt = self.spec.ahrs, self.spec.air, self.dt_s
+        wa, sg, sa, air_gain, s_air, s_baro, s_aoa, inv_dt = self._k_read
         na, ng, nc, nr = self._n_att, self._n_gyro, self._n_acc, self._n_air
-        wa = a.att_white_rad
         gx, gy, gz = self._att_bias
-        ex, ey, ez = gx.step(dt) + wa * na(), gy.step(dt) + wa * na(), gz.step(dt) + wa * na()
+        (px, dx), (py, dy), (pz, dz) = self._att_coef
+        gx.value = bx = px * gx.value + dx * na()
+        ex = bx + wa * na()
+        gy.value = by = py * gy.value + dy * na()
+        ey = by + wa * na()
+        gz.value = bz = pz * gz.value + dz * na()
+        ez = bz + wa * na()
         c0 = st.c_enu_b.tolist()
-        r0, r1, r2 = c0
-        c = (tuple(r0[j] + ey * r2[j] - ez * r1[j] for j in range(3)),
-             tuple(r1[j] + ez * r0[j] - ex * r2[j] for j in range(3)),
-             tuple(r2[j] + ex * r1[j] - ey * r0[j] for j in range(3)))
-        euler = euler_from_c_enu_b(c)
+        (a00, a01, a02), (a10, a11, a12), (a20, a21, a22) = c0
+        c = ((a00 + ey * a20 - ez * a10, a01 + ey * a21 - ez * a11, a02 + ey * a22 - ez * a12),
+             (a10 + ez * a00 - ex * a20, a11 + ez * a01 - ex * a21, a12 + ez * a02 - ex * a22),
+             (a20 + ex * a10 - ey * a00, a21 + ex * a11 - ey * a01, a22 + ex * a12 - ey * a02))
+        c2 = c[2]
+        s = max(-1.0, min(1.0, -c2[0]))
+        euler = (math.atan2(-c2[1], -c2[2]), -math.asin(s), math.atan2(c[0][0], c[1][0]))
         w0, w1, w2 = st.rates_b_rad_s.tolist()
-        bg, sg = self._gyro_bias, a.gyro_white_rad_s
+        bg = self._gyro_bias
         rates = (w0 + bg[0] + sg * ng(), w1 + bg[1] + sg * ng(), w2 + bg[2] + sg * ng())
         vel = st.vel_enu_m_s.tolist()
-        f = self._specific_force(c0, vel, (w0, w1, w2))
-        ba, sa = self._acc_bias, a.accel_white_m_s2
+        vp = self._v_prev
+        if vp is None:
+            f = self._specific_force(c0, vel, (w0, w1, w2))
+        else:  # _specific_force's second branch
+            self._v_prev = vel
+            ax, ay, az = (vel[0] - vp[0]) * inv_dt, (vel[1] - vp[1]) * inv_dt, (vel[2] - vp[2]) * inv_dt
+            az += G0
+            f = (a00 * ax + a10 * ay + a20 * az, a01 * ax + a11 * ay + a21 * az, a02 * ax + a12 * ay + a22 * az)
+        ba = self._acc_bias
         acc = (f[0] + ba[0] + sa * nc(), f[1] + ba[1] + sa * nc(), f[2] + ba[2] + sa * nc())
-        v_air = float(st.airspeed_m_s) * (1.0 + self._air_scale) + air.airspeed_white_m_s * nr()
-        baro = float(st.altitude_m) + self._baro_bias.step(dt) + air.baro_white_m * nr()
-        vane = float(st.alpha_rad) + self._aoa_bias + air.aoa_white_rad * nr() if self.aoa_vane else None
+        v_air = float(st.airspeed_m_s) * air_gain + s_air * nr()
+        gb = self._baro_bias
+        phb, drb = self._baro_coef
+        gb.value = b_baro = phb * gb.value + drb * nr()
+        baro = float(st.altitude_m) + b_baro + s_baro * nr()
+        vane = float(st.alpha_rad) + self._aoa_bias + s_aoa * nr() if self.aoa_vane else None
         fe = force_enu_n.tolist() if hasattr(force_enu_n, "tolist") else [float(x) for x in force_enu_n]
-        return Readings(t, self._gps(t, st.pos_enu_m.tolist(), vel), c, euler, rates, acc, v_air, baro, vane,
-                        self._load_cell(t, fe))
+        if t + 1e-9 >= self._next_fix_s or self._gps_pending:
+            fixes = self._gps(t, st.pos_enu_m.tolist(), vel)
+        else:  # no fix due and none in flight
+            fixes = []
+        return Readings(t, fixes, c, euler, rates, acc, v_air, baro, vane, self._load_cell(t, fe))
