@@ -108,6 +108,7 @@ where (p, q, r)_ss are the body rates of the steady turn at the commanded turn r
 
 from __future__ import annotations
 
+import bisect
 import math
 from dataclasses import dataclass, field, replace
 
@@ -295,6 +296,31 @@ def bank_feedforward(ac: AircraftSpec, airspeed_m_s: float, radius_m: float, for
     return math.atan2(m * airspeed_m_s**2 / radius_m - force_in_n, m * (G0 + accel_z_m_s2) - force_up_n)
 
 
+def _throttle_segments(fr: Airframe):
+    """``fr.throttle_law`` as (first point, thrust fractions x1 of each segment's end, segments), for a
+    bisection in place of ``Airframe.throttle_for``'s scan; None when the scan must be kept (no law, or a
+    law whose thrust fractions do not strictly increase)."""
+    pts = tuple(getattr(fr, "throttle_law", ()) or ())
+    if len(pts) < 2 or any(x1 <= x0 for (_, x0), (_, x1) in zip(pts, pts[1:])):
+        return None
+    return pts[0], [x1 for _, x1 in pts[1:]], tuple(zip(pts, pts[1:])), pts[-1][0]
+
+
+def _throttle_for(law, fr: Airframe, ratio: float) -> float:
+    """``fr.throttle_for(ratio)`` (the same arithmetic), by bisection on the segments of ``_throttle_segments``."""
+    if law is None:
+        return fr.throttle_for(ratio)
+    r = min(max(ratio, 0.0), 1.0)
+    first, ends, segs, last = law
+    if r <= first[1]:
+        return first[0]
+    j = bisect.bisect_left(ends, r)  # the first segment whose end reaches r
+    if j >= len(segs):
+        return last
+    (t0, x0), (t1, x1) = segs[j]
+    return t0 + (t1 - t0) * (r - x0) / (x1 - x0)
+
+
 @dataclass
 class OrbitAutopilot:
     """The orbit autopilot of the module docstring; call ``update(state, dt, tow_force_enu_n)``.
@@ -348,6 +374,9 @@ class OrbitAutopilot:
         self._de_scale = fr.cm_de * fr.elevator_max_rad
         self._chord = ac.mean_chord_m
         self._torque_per_thrust_power = propeller_torque_per_thrust_power(ac, fr)
+        # per-step constants (each the same number the law computed on every call)
+        self._own_thrust_law = type(self).thrust_available_n is not OrbitAutopilot.thrust_available_n
+        self._throttle_law = _throttle_segments(fr)
 
     def thrust_available_n(self, airspeed_m_s: float) -> float:
         """Full-throttle thrust of the model at this airspeed (power limit P/V above V_floor)."""
@@ -391,7 +420,12 @@ class OrbitAutopilot:
         drag = qs * (ac.cd0 + self._k * cl * cl)
         vnorm = math.sqrt(vax * vax + vay * vay + vaz * vaz)  # tangential force along the air velocity
         f_t = (fx * vax + fy * vay + fz * vaz) / max(vnorm, 1.0)
-        t_av = self.thrust_available_n(v)
+        if self._own_thrust_law:
+            t_av = self.thrust_available_n(v)
+        elif ac.power_max_w is not None:  # thrust_available_n, written out
+            t_av = ac.power_max_w / max(v, fr.v_floor_m_s)
+        else:
+            t_av = ac.thrust_max_n
         e_v = cmd.airspeed_m_s - v
         a_v = g.k_v * e_v + g.k_vi * self._i_v  # commanded dV/dt
         e_h = st.altitude_m - cmd.altitude_m
@@ -463,7 +497,7 @@ class OrbitAutopilot:
         saturated = (ratio >= 1.0 and self._e_vf > 0) or (ratio <= 0.0 and self._e_vf < 0)
         if not saturated:
             self._i_v = min(max(self._i_v + self._e_vf * dt_s, -100.0), 100.0)
-        throttle = fr.throttle_for(ratio)
+        throttle = _throttle_for(self._throttle_law, fr, ratio)
         return Commands(elevator, aileron, rudder, throttle, mu_c, alpha_c, t_c)
 
     def with_command(self, cmd: OrbitCommand) -> "OrbitAutopilot":

@@ -77,19 +77,28 @@ class EstimatedState:
         for k, v in kw.items():
             setattr(self, k, v)
 
+    @classmethod
+    def of(cls, t_s, pos_enu_m, vel_enu_m_s, euler_rad, rates_b_rad_s, alpha_rad, beta_rad, airspeed_m_s,
+           bank_wind_rad, thrust_n, c_enu_b, altitude_m) -> "EstimatedState":
+        """The same as the keyword constructor, positional (the per-step path: no keyword dict)."""
+        e = cls.__new__(cls)
+        e.t_s, e.pos_enu_m, e.vel_enu_m_s, e.euler_rad, e.rates_b_rad_s = t_s, pos_enu_m, vel_enu_m_s, euler_rad, rates_b_rad_s
+        e.alpha_rad, e.beta_rad, e.airspeed_m_s, e.bank_wind_rad = alpha_rad, beta_rad, airspeed_m_s, bank_wind_rad
+        e.thrust_n, e.c_enu_b, e.altitude_m = thrust_n, c_enu_b, altitude_m
+        return e
+
 
 def wind_axis_bank_enu(c_enu_b, alpha_rad: float, beta_rad: float) -> float:
     """Bank mu of the lift about the air velocity from the body -> ENU rotation and alpha, beta (module docstring), rad."""
     ca, sa, cb, sb = math.cos(alpha_rad), math.sin(alpha_rad), math.cos(beta_rad), math.sin(beta_rad)
-    xb = (ca * cb, sb, sa * cb)
-    c = c_enu_b
-    xw = [c[i][0] * xb[0] + c[i][1] * xb[1] + c[i][2] * xb[2] for i in range(3)]
-    yb = (c[0][1], c[1][1], c[2][1])
-    zw = (xw[1] * yb[2] - xw[2] * yb[1], xw[2] * yb[0] - xw[0] * yb[2], xw[0] * yb[1] - xw[1] * yb[0])
-    n = math.sqrt(zw[0] ** 2 + zw[1] ** 2 + zw[2] ** 2)
-    zw = (zw[0] / n, zw[1] / n, zw[2] / n)
-    yw_up = zw[0] * xw[1] - zw[1] * xw[0]
-    return math.atan2(-yw_up, -zw[2])
+    x0, x1, x2 = ca * cb, sb, sa * cb
+    (c00, c01, c02), (c10, c11, c12), (c20, c21, c22) = c_enu_b
+    xw0, xw1, xw2 = c00 * x0 + c01 * x1 + c02 * x2, c10 * x0 + c11 * x1 + c12 * x2, c20 * x0 + c21 * x1 + c22 * x2
+    z0, z1, z2 = xw1 * c21 - xw2 * c11, xw2 * c01 - xw0 * c21, xw0 * c11 - xw1 * c01  # x_w x y_b
+    n = math.sqrt(z0 ** 2 + z1 ** 2 + z2 ** 2)
+    z0, z1, z2 = z0 / n, z1 / n, z2 / n
+    yw_up = z0 * xw1 - z1 * xw0
+    return math.atan2(-yw_up, -z2)
 
 
 def _rot(c, v):
@@ -114,6 +123,9 @@ class Estimator:
     def __init__(self, ac, fr, autopilot, suite, st0, force0_enu_n, throttle0: float):
         self.ac, self.fr, self.ap, self.suite = ac, fr, autopilot, suite
         self.dt = suite.dt_s
+        # the low-pass gains min(dt / tau, 1) of the module docstring, once
+        self._g_baro, self._g_alpha = min(self.dt / TAU_BARO_S, 1.0), min(self.dt / TAU_ALPHA_S, 1.0)
+        self._g_air, self._g_tension = min(self.dt / TAU_AIRSPEED_S, 1.0), min(self.dt / TAU_TENSION_S, 1.0)
         g = suite.spec.gps
         self._kp, self._kv = min(1.0 / (g.rate_hz * TAU_POS_S), 1.0), min(1.0 / (g.rate_hz * TAU_VEL_S), 1.0)
         self._gps_rate = g.rate_hz
@@ -122,6 +134,13 @@ class Estimator:
         self._pm = (float(ac.cl_alpha), float(ac.alpha0_rad), float(ac.cd0), float(ac.k_induced), float(ac.area_m2),
                     float(ac.mass_kg))
         self._throttle = float(throttle0)
+        # the autopilot's available thrust with its spec's numbers looked up once (a subclass's own law: called)
+        from .autopilot import OrbitAutopilot
+
+        self._own_thrust_law = getattr(type(autopilot), "thrust_available_n", None) is not OrbitAutopilot.thrust_available_n
+        if not self._own_thrust_law:
+            self._power_limited, self._power_max_w = autopilot.ac.power_limited, autopilot.ac.power_max_w
+            self._v_floor_m_s, self._thrust_max_n = autopilot.fr.v_floor_m_s, autopilot.ac.thrust_max_n
         self._hist: deque = deque(maxlen=max(4, int(math.ceil((g.latency_s + 2.0 / g.rate_hz) / self.dt)) + 2))
         self._wind_samples: deque = deque()
         self._wind_sum = [0.0, 0.0, 0.0]
@@ -164,15 +183,20 @@ class Estimator:
         """Tow force estimate: the tension along the model's rotating-frame direction, N (ENU)."""
         if self._t_model <= 0.0:
             return (0.0, 0.0, 0.0)
-        er, et = self._frame(self.p)
+        cmd = self.ap.cmd  # _frame(self.p), written out
+        dx, dy = self.p[0] - cmd.centre_enu_m[0], self.p[1] - cmd.centre_enu_m[1]
+        rr = max(math.hypot(dx, dy), 1e-6)
+        er0, er1 = dx / rr, dy / rr
+        d = cmd.direction
+        et0, et1 = -d * er1, d * er0
         dr, dt, dz = self._dir_rot
         t = self.tension
-        return (t * (dr * er[0] + dt * et[0]), t * (dr * er[1] + dt * et[1]), t * dz)
+        return (t * (dr * er0 + dt * et0), t * (dr * er1 + dt * et1), t * dz)
 
     def _alpha(self, r, force):
         """Alpha from the vane, or from the lift (module docstring)."""
         if r.alpha_vane_rad is not None:
-            return self.alpha + (r.alpha_vane_rad - self.alpha) * min(self.dt / TAU_ALPHA_S, 1.0)
+            return self.alpha + (r.alpha_vane_rad - self.alpha) * self._g_alpha
         cla, a0, cd0, k, area, mass = self._pm
         qs = 0.5 * self._rho * self.v_air * self.v_air * area
         c = r.c_enu_b
@@ -182,7 +206,7 @@ class Estimator:
         drag = qs * (cd0 + k * cl_prev * cl_prev)
         cl = (fz_b - mass * r.specific_force_b_m_s2[2] - drag * math.sin(a)) / (qs * math.cos(a))
         a_new = a0 + cl / cla
-        return a + (a_new - a) * min(self.dt / TAU_ALPHA_S, 1.0)
+        return a + (a_new - a) * self._g_alpha
 
     def _triangle(self, c):
         """One wind-triangle sample v - V C x_w(alpha, beta), m/s (ENU)."""
@@ -208,13 +232,18 @@ class Estimator:
     def _propagate(self, r):
         """Inertial prediction over one step and the baro's altitude correction."""
         dt = self.dt
-        a = _rot(r.c_enu_b, r.specific_force_b_m_s2)
-        a[2] -= G0
-        for i in range(3):
-            self.p[i] += self.v[i] * dt + 0.5 * a[i] * dt * dt
-            self.v[i] += a[i] * dt
-        self.h += self.v[2] * dt
-        self.h += (r.baro_altitude_m - self.h) * min(dt / TAU_BARO_S, 1.0)
+        (c00, c01, c02), (c10, c11, c12), (c20, c21, c22) = r.c_enu_b
+        f0, f1, f2 = r.specific_force_b_m_s2
+        a0, a1, a2 = c00 * f0 + c01 * f1 + c02 * f2, c10 * f0 + c11 * f1 + c12 * f2, c20 * f0 + c21 * f1 + c22 * f2
+        a2 -= G0
+        p, v = self.p, self.v
+        v0, v1, v2 = v
+        p[0] += v0 * dt + 0.5 * a0 * dt * dt
+        p[1] += v1 * dt + 0.5 * a1 * dt * dt
+        p[2] += v2 * dt + 0.5 * a2 * dt * dt
+        v[0], v[1], v[2] = v0 + a0 * dt, v1 + a1 * dt, v2 + a2 * dt
+        h = self.h + v[2] * dt
+        self.h = h + (r.baro_altitude_m - h) * self._g_baro
 
     def _fuse_gps(self, fixes):
         """Delayed-measurement corrections from the fixes delivered this step (module docstring)."""
@@ -235,6 +264,14 @@ class Estimator:
                 self.p[i] += dp[i]
                 self.v[i] += dv[i]
 
+    def _thrust_available(self, airspeed_m_s: float) -> float:
+        """``OrbitAutopilot.thrust_available_n`` with the spec's numbers looked up once."""
+        if self._own_thrust_law:
+            return self.ap.thrust_available_n(airspeed_m_s)
+        if self._power_limited:
+            return self._power_max_w / max(airspeed_m_s, self._v_floor_m_s)
+        return self._thrust_max_n
+
     def _ratio(self, throttle: float) -> float:
         """Thrust fraction of the airframe's throttle law at ``throttle`` (its inverse, linear between 201 points)."""
         tg, rg = self._thr_grid, self._ratio_grid
@@ -253,26 +290,26 @@ class Estimator:
         else:
             r = self.suite.read(st, force_enu_n)
             self._propagate(r)
-        self._hist.append((r.t_s, list(self.p), list(self.v)))
+        p, v = self.p, self.v
+        self._hist.append((r.t_s, p[:], v[:]))
         if r.gps_fixes:
             self._fuse_gps(r.gps_fixes)
             self._wind_update(r.c_enu_b)
-        dt = self.dt
-        self.v_air += (r.airspeed_m_s - self.v_air) * min(dt / TAU_AIRSPEED_S, 1.0)
+        self.v_air += (r.airspeed_m_s - self.v_air) * self._g_air
         if r.tension_n is not None:
-            self.tension += (r.tension_n - self.tension) * min(dt / TAU_TENSION_S, 1.0)
+            self.tension += (r.tension_n - self.tension) * self._g_tension
         force = self._force_enu()
-        self.alpha = self._alpha(r, force)
-        va = [self.v[i] - self.wind[i] for i in range(3)]
-        van = max(math.sqrt(va[0] ** 2 + va[1] ** 2 + va[2] ** 2), 1.0)
-        self.beta = math.asin(max(-1.0, min(1.0, _rot_t(r.c_enu_b, va)[1] / van)))
+        self.alpha = alpha = self._alpha(r, force)
+        w = self.wind
+        va0, va1, va2 = v[0] - w[0], v[1] - w[1], v[2] - w[2]
+        van = max(math.sqrt(va0 ** 2 + va1 ** 2 + va2 ** 2), 1.0)
+        c = r.c_enu_b
+        self.beta = beta = math.asin(max(-1.0, min(1.0, (c[0][1] * va0 + c[1][1] * va1 + c[2][1] * va2) / van)))
         self._throttle = float(throttle)
         ratio = self._ratio(self._throttle)
-        thrust = ratio * self.ap.thrust_available_n(self.v_air)
-        geo = float(st.altitude_m) - float(st.pos_enu_m[2])  # geodetic height - local z (earth curvature; geometry)
-        est = EstimatedState(
-            t_s=r.t_s, pos_enu_m=(self.p[0], self.p[1], self.h - geo), vel_enu_m_s=tuple(self.v), euler_rad=r.euler_rad,
-            rates_b_rad_s=r.rates_b_rad_s, alpha_rad=self.alpha, beta_rad=self.beta, airspeed_m_s=self.v_air,
-            bank_wind_rad=wind_axis_bank_enu(r.c_enu_b, self.alpha, self.beta), thrust_n=thrust, c_enu_b=r.c_enu_b,
-            altitude_m=self.h)
+        thrust = ratio * self._thrust_available(self.v_air)
+        pe = st.pos_enu_m
+        geo = float(st.altitude_m) - float(pe[2])  # geodetic height - local z (earth curvature; geometry)
+        est = EstimatedState.of(r.t_s, (p[0], p[1], self.h - geo), (v[0], v[1], v[2]), r.euler_rad, r.rates_b_rad_s,
+                                alpha, beta, self.v_air, wind_axis_bank_enu(c, alpha, beta), thrust, c, self.h)
         return est, force, tuple(self.wind)
