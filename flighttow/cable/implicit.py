@@ -146,22 +146,9 @@ def _spring(dx, dy, dz, ls, ea, kout, jac):
     ux, uy, uz = dx * il, dy * il, dz * il
     ka = ea / ls
     t = ka * (l - ls)
-    if not jac:
-        return max(t, 0.0), ux, uy, uz
-    if t <= 0.0:
-        for i in range(3):
-            for j in range(3):
-                kout[i, j] = 0.0
-        return 0.0, ux, uy, uz
-    kg = t * il
-    kd = ka - kg
-    kout[0, 0] = kd * ux * ux + kg
-    kout[1, 1] = kd * uy * uy + kg
-    kout[2, 2] = kd * uz * uz + kg
-    kout[0, 1] = kout[1, 0] = kd * ux * uy
-    kout[0, 2] = kout[2, 0] = kd * ux * uz
-    kout[1, 2] = kout[2, 1] = kd * uy * uz
-    return t, ux, uy, uz
+    if jac:
+        _stiffness(ux, uy, uz, il, t, ka, kout)
+    return max(t, 0.0), ux, uy, uz
 
 
 @njit(cache=True, error_model="numpy")
