@@ -54,16 +54,22 @@ def _fit_pair(t, y, s0, w0, drift=False):
     return sol.x[0], abs(sol.x[1])
 
 
-def test_phugoid_root_matches_free_flight(light_level):
-    probe, x0, lam = light_level
+def _assert_phugoid_flies_as_linearised(probe, x0, lam, *, du_m_s, duration_s):
+    """JSBSim's free flight from the trim ``x0`` with u + ``du_m_s``: theta(t) after 5 s fits the
+    linearisation's phugoid (the slowest complex root of ``lam``), growth within 5 %, omega_d within 1 %."""
     ph = min((l for l in lam if l.imag > 1e-6), key=abs)
     xp = dict(x0)
-    xp["u"] += 1.0 / FT
-    fr = held_linear.free_response(probe, xp, 60.0)
+    xp["u"] += du_m_s / FT
+    fr = held_linear.free_response(probe, xp, duration_s)
     sel = fr["t_s"] > 5.0
     s, w = _fit_pair(fr["t_s"][sel], fr["theta"][sel], ph.real, ph.imag)
     assert s == pytest.approx(ph.real, rel=0.05)
     assert w == pytest.approx(ph.imag, rel=0.01)
+
+
+def test_phugoid_root_matches_free_flight(light_level):
+    probe, x0, lam = light_level
+    _assert_phugoid_flies_as_linearised(probe, x0, lam, du_m_s=1.0, duration_s=60.0)
 
 
 def test_short_period_root_matches_free_flight(light_level):
@@ -101,15 +107,8 @@ def test_left_turn_phugoid_matches_free_flight():
     assert tr.converged and tr.lateral_rad < 0
     x0 = held_linear.trim_state(probe)
     lam = [m[0] for m in held_linear.modes(held_linear.system_matrix(probe, x0))]
-    ph = min((l for l in lam if l.imag > 1e-6), key=abs)
-    assert ph.real > 0  # the finding: unstable in the left turn
-    xp = dict(x0)
-    xp["u"] += 0.3 / FT
-    fr = held_linear.free_response(probe, xp, 40.0)
-    sel = fr["t_s"] > 5.0
-    s, w = _fit_pair(fr["t_s"][sel], fr["theta"][sel], ph.real, ph.imag)
-    assert s == pytest.approx(ph.real, rel=0.05)
-    assert w == pytest.approx(ph.imag, rel=0.01)
+    assert min((l for l in lam if l.imag > 1e-6), key=abs).real > 0  # the finding: unstable in the left turn
+    _assert_phugoid_flies_as_linearised(probe, x0, lam, du_m_s=0.3, duration_s=40.0)
 
 
 def test_matrix_pencil_recovers_synthetic_roots():

@@ -106,11 +106,6 @@ def _rot(c, v):
     return [c[i][0] * v[0] + c[i][1] * v[1] + c[i][2] * v[2] for i in range(3)]
 
 
-def _rot_t(c, v):
-    """C^T v."""
-    return [c[0][j] * v[0] + c[1][j] * v[1] + c[2][j] * v[2] for j in range(3)]
-
-
 class Estimator:
     """The filters of the module docstring for one flight.
 
